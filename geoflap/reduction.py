@@ -1,0 +1,118 @@
+"""Zero-momentum reduction: the mechanical connection and the reduced metric from the blocks.
+
+With ``L = 1/2 [xi; thetadot]^T [[I_loc, I_cpl], [I_cpl^T, I_shp]] [xi; thetadot]`` (generated
+code), zero momentum ``I_loc xi + I_cpl thetadot = 0`` gives ``xi = -A thetadot`` with
+
+    A = I_loc^-1 I_cpl                       shape (..., k, 2)
+    M = I_shp - I_cpl^T A                    shape (..., 2, 2)   (reduced / locked-out metric)
+
+Derivatives come from the symbolic derivatives of the blocks by the exact quotient rule
+(no finite differences):
+
+    d_j A    = I_loc^-1 (d_j I_cpl - d_j I_loc A)
+    d_ij A   = I_loc^-1 (d_ij I_cpl - d_ij I_loc A - d_i I_loc d_j A - d_j I_loc d_i A)
+    d_j M    = d_j I_shp - d_j I_cpl^T A - I_cpl^T d_j A
+    d_ij M   = d_ij I_shp - d_ij I_cpl^T A - d_i I_cpl^T d_j A - d_j I_cpl^T d_i A
+               - I_cpl^T d_ij A
+
+Array layout: a derivative axis ``j`` sits just before the block axes, e.g. ``dA[..., j, r, i]
+= dA_ri / dtheta_j`` and ``ddM[..., i, j, p, q] = d2 M_pq / dtheta_i dtheta_j``.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from geoflap.models import Frame, Model, get_model
+from geoflap.params import PAPER, LinkParams
+
+
+def as_shapes(theta: np.ndarray, name: str = "theta") -> np.ndarray:
+    """Validate an array of shapes ``(..., 2)`` (radians): finite, last axis of length 2."""
+    arr = np.asarray(theta, dtype=float)
+    if arr.ndim == 0 or arr.shape[-1] != 2:
+        raise ValueError(
+            f"{name} must have a last axis of length 2 (theta1, theta2), got shape {arr.shape}"
+        )
+    if not np.all(np.isfinite(arr)):
+        bad = np.argwhere(~np.isfinite(arr))[0]
+        raise ValueError(f"{name} must be finite; entry {tuple(int(i) for i in bad)} is "
+                         f"{arr[tuple(bad)]}")
+    return arr
+
+
+@dataclass(frozen=True)
+class Reduced:
+    """Connection and reduced metric at an array of shapes, with derivatives up to ``order``.
+
+    ``A (..., k, 2)``, ``M (..., 2, 2)``; with order >= 1 ``dA (..., 2, k, 2)``,
+    ``dM (..., 2, 2, 2)``; with order 2 ``ddA (..., 2, 2, k, 2)``, ``ddM (..., 2, 2, 2, 2)``.
+    """
+
+    A: np.ndarray
+    M: np.ndarray
+    dA: np.ndarray | None = None
+    dM: np.ndarray | None = None
+    ddA: np.ndarray | None = None
+    ddM: np.ndarray | None = None
+
+
+def _t(x: np.ndarray) -> np.ndarray:
+    return np.swapaxes(x, -1, -2)
+
+
+def _solve(loc: np.ndarray, rhs: np.ndarray) -> np.ndarray:
+    if loc.shape[-1] == 1:
+        return rhs / loc
+    return np.linalg.solve(loc, rhs)
+
+
+def reduce(
+    model: str | Model,
+    theta: np.ndarray,
+    params: LinkParams = PAPER,
+    frame: str | Frame | None = None,
+    order: int = 0,
+) -> Reduced:
+    """Evaluate ``A``, ``M`` and their derivatives up to ``order`` (0, 1 or 2) at ``theta``."""
+    m = get_model(model)
+    fr = frame if isinstance(frame, Frame) else m.frame(frame)
+    th = as_shapes(theta)
+    if order not in (0, 1, 2):
+        raise ValueError(f"order must be 0, 1 or 2, got {order!r}")
+    args = (th[..., 0], th[..., 1], *params.symbols())
+    loc, cpl, shp = fr.module.inertia_blocks(*args)
+    A = _solve(loc, cpl)
+    M = shp - _t(cpl) @ A
+    if order == 0:
+        return Reduced(A, M)
+    d_loc, d_cpl, d_shp = fr.module.inertia_blocks_d1(*args)
+    loc_j, A_j, cpl_j = loc[..., None, :, :], A[..., None, :, :], cpl[..., None, :, :]
+    dA = _solve(loc_j, d_cpl - d_loc @ A_j)
+    dM = d_shp - _t(d_cpl) @ A_j - _t(cpl_j) @ dA
+    dM = 0.5 * (dM + _t(dM))
+    if order == 1:
+        return Reduced(A, M, dA, dM)
+    dd_loc, dd_cpl, dd_shp = fr.module.inertia_blocks_d2(*args)
+    dA_i = dA[..., :, None, :, :]
+    dA_j = dA[..., None, :, :, :]
+    dloc_i = d_loc[..., :, None, :, :]
+    dloc_j = d_loc[..., None, :, :, :]
+    A_ij = A[..., None, None, :, :]
+    ddA = _solve(
+        loc[..., None, None, :, :],
+        dd_cpl - dd_loc @ A_ij - dloc_i @ dA_j - dloc_j @ dA_i,
+    )
+    dcpl_i = d_cpl[..., :, None, :, :]
+    dcpl_j = d_cpl[..., None, :, :, :]
+    ddM = (
+        dd_shp
+        - _t(dd_cpl) @ A_ij
+        - _t(dcpl_i) @ dA_j
+        - _t(dcpl_j) @ dA_i
+        - _t(cpl[..., None, None, :, :]) @ ddA
+    )
+    ddM = 0.5 * (ddM + _t(ddM))
+    return Reduced(A, M, dA, dM, ddA, ddM)
