@@ -75,7 +75,7 @@ class LinkParams:
         return (self.moment_of_inertia + i_f, self.mass + m1_f, self.mass + m2_f)
 
     @property
-    def l(self) -> float:  # noqa: E743 - the paper's symbol
+    def l(self) -> float:  # noqa: E743 (the paper's symbol)
         """Joint-to-centre distance ``l = a + c``."""
         return self.a + self.c
 

@@ -32,7 +32,8 @@ def _sinc_terms(w: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
 
 
 def exp(X: np.ndarray) -> np.ndarray:
-    """Exponential map ``se(2) -> SE(2)`` (exact): rotation ``omega``, translation ``V(omega) v``."""
+    """Exponential map ``se(2) -> SE(2)`` (exact): rotation ``omega``, translation
+    ``V(omega) v``."""
     X = np.asarray(X, dtype=float)
     w = X[..., 2]
     s, c = _sinc_terms(w)

@@ -1,0 +1,59 @@
+"""Periodic samples: spectral derivatives and trigonometric interpolation.
+
+A periodic signal is given by ``N`` samples at ``t_k = k T / N`` (``k = 0..N-1``, the first
+sample is not repeated), as an array ``(..., N, d)``. Its trigonometric interpolant uses the
+modes ``|m| < N/2`` and, for even ``N``, the Nyquist mode as a pure cosine (so the interpolant
+is real and its derivative at the samples is the standard spectral derivative).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+
+def _spectrum(samples: np.ndarray) -> tuple[np.ndarray, int]:
+    """Coefficients ``c_m`` (..., K, d) with ``f(t) = Re sum_m c_m exp(2 pi i m t / T)``."""
+    n = samples.shape[-2]
+    coef = np.fft.rfft(samples, axis=-2) / n
+    coef[..., 1:, :] *= 2.0
+    if n % 2 == 0:
+        coef[..., -1, :] *= 0.5
+    return coef, n
+
+
+def spectral_derivative(samples: np.ndarray, period: float = 1.0) -> np.ndarray:
+    """``d/dt`` of the interpolant at the sample times, same shape as ``samples``."""
+    samples = np.asarray(samples, dtype=float)
+    n = samples.shape[-2]
+    k = np.fft.rfftfreq(n, d=1.0 / n)
+    factor = 2j * np.pi * k / period
+    if n % 2 == 0:
+        factor[-1] = 0.0  # the Nyquist cosine has zero slope at the samples
+    spec = np.fft.rfft(samples, axis=-2) * factor[:, None]
+    return np.fft.irfft(spec, n=n, axis=-2)
+
+
+def interpolate(
+    samples: np.ndarray, times: np.ndarray, period: float = 1.0, derivative: bool = False
+) -> np.ndarray | tuple[np.ndarray, np.ndarray]:
+    """Trigonometric interpolant at arbitrary ``times`` (M,): values (..., M, d).
+
+    With ``derivative=True`` also returns ``d/dt`` at those times.
+    """
+    samples = np.asarray(samples, dtype=float)
+    coef, _ = _spectrum(samples)
+    m = np.arange(coef.shape[-2])
+    phase = np.exp(2j * np.pi * np.outer(np.asarray(times, dtype=float) / period, m))
+    # for even n the Nyquist bin of rfft is real, so Re(c exp(i pi n t/T)) = c cos(pi n t/T)
+    values = np.real(phase @ coef)
+    if not derivative:
+        return values
+    dphase = phase * (2j * np.pi * m / period)
+    deriv = np.real(dphase @ coef)
+    return values, deriv
+
+
+def resample(samples: np.ndarray, n: int) -> np.ndarray:
+    """The same interpolant sampled at ``n`` equally spaced times."""
+    samples = np.asarray(samples, dtype=float)
+    return interpolate(samples, np.arange(n) / n)  # type: ignore[return-value]
