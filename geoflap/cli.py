@@ -141,3 +141,86 @@ def connection(model, params, frame, at, as_json) -> None:
         if key in out:
             click.echo(f"{key:>3} = {np.array2string(np.asarray(out[key]), precision=10)}")
 
+
+
+def _ellipse_spec(text: str) -> tuple[np.ndarray, np.ndarray, float]:
+    try:
+        values = [float(v) for v in text.split(",")]
+    except ValueError:
+        _fail(f"--ellipse takes 'c1,c2,r1,r2[,tilt]' (numbers), got {text!r}")
+    if len(values) not in (4, 5) or not all(np.isfinite(values)):
+        _fail(f"--ellipse takes 4 or 5 finite numbers 'c1,c2,r1,r2[,tilt]', got {text!r}")
+    tilt = values[4] if len(values) == 5 else 0.0
+    return np.array(values[:2]), np.array(values[2:4]), tilt
+
+
+def load_stroke(ellipse: str | None, stroke: Path | None, period: float | None, samples: int):
+    """The stroke given on the command line (``--ellipse`` or ``--stroke FILE``)."""
+    from geoflap.stroke import Stroke
+
+    if (ellipse is None) == (stroke is None):
+        _fail("give exactly one of --ellipse c1,c2,r1,r2[,tilt] or --stroke FILE")
+    if period is not None and (not np.isfinite(period) or period <= 0):
+        _fail(f"--period must be finite and > 0, got {period}")
+    try:
+        if ellipse is not None:
+            centre, radii, tilt = _ellipse_spec(ellipse)
+            return Stroke.ellipse(centre, radii, tilt, n=samples,
+                                  period=1.0 if period is None else period)
+        loaded = Stroke.load(stroke)
+        return loaded if period is None else loaded.with_period(period)
+    except (ValueError, OSError) as exc:
+        _fail(str(exc))
+
+
+@main.command()
+@physical_options
+@click.option("--ellipse", default=None,
+              help="theta(t) = (c1,c2) + R(tilt)(r1 cos 2pi t/T, r2 sin 2pi t/T)")
+@click.option("--stroke", type=click.Path(path_type=Path), default=None,
+              help="stroke file (.csv or .json with theta1, theta2 and optional t)")
+@click.option("--period", type=float, default=None, help="period T (default 1 or the file's)")
+@click.option("--samples", default=256, show_default=True, help="samples for --ellipse")
+@click.option("--polygon", default="diamond", show_default=True, help="admissible polygon")
+@click.option("--allow-outside", is_flag=True, help="evaluate strokes outside the polygon")
+@click.option("--json", "as_json", is_flag=True, help="print one JSON object")
+def evaluate(model, params, ellipse, stroke, period, samples, polygon, allow_outside,
+             as_json) -> None:
+    """Print D, W, delta, the net rotation and admissibility of one stroke."""
+    from geoflap.efficiency import evaluate as run
+
+    s = load_stroke(ellipse, stroke, period, samples)
+    poly = _polygon(polygon)
+    e = run(model, s.samples, s.period, params, poly)
+    out = {
+        "model": model.name,
+        "D": float(e.D),
+        "W": float(e.W),
+        "delta": float(e.delta),
+        "E": float(e.E),
+        "energy_per_distance": float(e.energy_per_distance),
+        "net_rotation": float(e.net_rotation) + 0.0,
+        "admissible": bool(e.admissible),
+        "max_violation": float(e.max_violation),
+        "period": s.period,
+        "samples": s.n,
+    }
+    if not e.admissible and not allow_outside:
+        try:
+            s.check_admissible(poly)
+        except ValueError as exc:
+            raise click.ClickException(f"{exc} (on the command line: --allow-outside)") from None
+    if e.degenerate:
+        raise click.ClickException(
+            f"degenerate stroke: D = {float(e.D):.3g} (zero net displacement: a reciprocal or "
+            f"zero-area loop), so delta = W/|D| is undefined; W = {float(e.W):.6g}")
+    if as_json:
+        click.echo(json.dumps(out))
+        return
+    click.echo(f"{model.name} stroke: {s.n} samples, period T = {s.period:g}")
+    rows = [("D", "net displacement per stroke"), ("W", "torque effort integral |tau|^2 dt"),
+            ("delta", "inefficiency W/|D|"), ("E", "energy cost integral thetadot^T M thetadot"),
+            ("net_rotation", "net rotation per stroke (rad)")]
+    for key, label in rows:
+        click.echo(f"  {key:<13} {out[key]:>16.10g}   {label}")
+    click.echo(f"  {'admissible':<13} {str(out['admissible']):>16}   inside {poly!r}")
