@@ -184,7 +184,7 @@ def full_inertia(spec: ModelSpec, frame_name: str) -> sp.Matrix:
     for link, pl in zip(spec.links, placed, strict=True):
         b = velocity_map(pl)
         total += b.T * sp.diag(link.J, link.m1, link.m2) * b
-    return total.applyfunc(lambda e: sp.trigsimp(sp.expand(e)))
+    return total.applyfunc(sp.expand)
 
 
 def lagrangian(spec: ModelSpec, frame_name: str) -> sp.Expr:

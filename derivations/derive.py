@@ -14,8 +14,20 @@ import tempfile
 from pathlib import Path
 
 import sympy as sp
-from chain import GROUP_ROWS, THETA, inertia_blocks, lagrangian
-from emit import HERE, module_name, module_text, source_hash
+from chain import GROUP_ROWS, inertia_blocks
+from emit import (
+    C1,
+    C2,
+    HERE,
+    S1,
+    S2,
+    half_angle,
+    module_name,
+    module_text,
+    pdiff,
+    source_hash,
+    to_poly,
+)
 from models import MODELS
 
 DEFAULT_OUT = HERE.parent / "geoflap" / "_generated"
@@ -69,11 +81,22 @@ def stale(out: Path = DEFAULT_OUT) -> list[str]:
 
 
 def latex_document() -> str:
-    """A LaTeX document with the derived expressions of every model frame."""
+    """A LaTeX document with the derived expressions of every model frame.
+
+    Entries are the canonical polynomials the code is generated from, in
+    ``c_1, s_1 = cos, sin theta_1`` and ``c_2, s_2 = cos, sin theta_2`` (or of ``theta_2/2``
+    in the joint frames, as stated per frame).
+    """
     xi = sp.symbols("xi_x xi_y xi_beta")
+    names = {C1: sp.Symbol("c_1"), S1: sp.Symbol("s_1"), C2: sp.Symbol("c_2"),
+             S2: sp.Symbol("s_2")}
+
+    def tex(e: sp.Expr) -> str:
+        return sp.latex(sp.factor_terms(e.subs(names)))
+
     lines = [
         r"\documentclass{article}",
-        r"\usepackage{amsmath,geometry}\geometry{margin=2cm}",
+        r"\usepackage{amsmath,amssymb,geometry}\geometry{margin=2cm}",
         r"\allowdisplaybreaks",
         r"\begin{document}",
         r"\section*{geoflap: derived expressions}",
@@ -90,31 +113,37 @@ def latex_document() -> str:
     for spec in MODELS:
         for frame in spec.frames:
             rows = spec.frames[frame][1]
-            loc, cpl, shp = inertia_blocks(spec, frame)
+            half = half_angle(spec, frame)
+            loc, cpl, shp = (b.applyfunc(lambda e, h=half: to_poly(e, h))
+                             for b in inertia_blocks(spec, frame))
             lines.append(f"\\subsection*{{{spec.name}, frame {frame} (rows {', '.join(rows)})}}")
+            angle = r"\theta_2/2" if half else r"\theta_2"
+            lines.append(f"Here $c_1, s_1 = \\cos\\theta_1, \\sin\\theta_1$ and "
+                         f"$c_2, s_2 = \\cos {angle}, \\sin {angle}$.")
             if frame == next(iter(spec.frames)):
-                lag = lagrangian(spec, frame).subs(
-                    {s: 0 for s, r in zip(xi, GROUP_ROWS, strict=True) if r not in rows}
-                )
-                lines.append("Lagrangian:")
-                lines.append(r"\begin{dmath*}L = " + sp.latex(sp.simplify(lag)) + r"\end{dmath*}")
+                full = sp.Matrix.vstack(sp.Matrix.hstack(loc, cpl),
+                                        sp.Matrix.hstack(cpl.T, shp))
+                kept = [s for s, r in zip(xi, GROUP_ROWS, strict=True) if r in rows]
+                v = sp.Matrix([*kept, *sp.symbols("thetadot1 thetadot2")])
+                lag = sp.expand((v.T * full * v)[0, 0] / 2)
+                lines.append("Lagrangian (zero potential, kinetic energy of links and fluid):")
+                lines.append(f"$$L = {tex(lag)}$$")
             for label, mat in ((r"\mathbb{I}_{loc}", loc), (r"\mathbb{I}_{cpl}", cpl),
                                (r"\mathbb{I}_{shp}", shp)):
                 for (i, j), entry in sorted(_entries(mat)):
-                    lines.append(
-                        f"$${label}[{i + 1},{j + 1}] = {sp.latex(sp.simplify(entry))}$$"
-                    )
+                    lines.append(f"$${label}[{i + 1},{j + 1}] = {tex(entry)}$$")
             if len(rows) == 1:
-                conn = (cpl / loc[0, 0]).applyfunc(sp.simplify)
-                d_a = sp.diff(conn[0, 1], THETA[0]) - sp.diff(conn[0, 0], THETA[1])
-                metric = shp - cpl.T * cpl / loc[0, 0]
-                lines.append(f"$$A_1 = {sp.latex(conn[0, 0])}$$")
-                lines.append(f"$$A_2 = {sp.latex(conn[0, 1])}$$")
-                lines.append(f"$$F = -dA = {sp.latex(-d_a)}$$")
-                for (i, j), entry in sorted(_entries(metric)):
-                    lines.append(f"$$M_{{{i + 1}{j + 1}}} = {sp.latex(sp.simplify(entry))}$$")
+                q = loc[0, 0]
+                lines.append(f"$$A_1 = \\frac{{{tex(cpl[0, 0])}}}{{{tex(q)}}}, \\quad "
+                             f"A_2 = \\frac{{{tex(cpl[0, 1])}}}{{{tex(q)}}}$$")
+                num = (pdiff(cpl[0, 1], 0, half) * q - cpl[0, 1] * pdiff(q, 0, half)) - (
+                    pdiff(cpl[0, 0], 1, half) * q - cpl[0, 0] * pdiff(q, 1, half))
+                lines.append(f"$$F = -dA = -\\frac{{{tex(sp.expand(num))}}}{{({tex(q)})^2}}$$")
+                for (i, j), entry in sorted(_entries(shp * q - cpl.T * cpl)):
+                    lines.append(f"$$M_{{{i + 1}{j + 1}}} = \\frac{{{tex(sp.expand(entry))}}}"
+                                 f"{{{tex(q)}}}$$")
     lines.append(r"\end{document}")
-    return "\n".join(lines).replace(r"\begin{dmath*}", "$$").replace(r"\end{dmath*}", "$$") + "\n"
+    return "\n".join(lines) + "\n"
 
 
 def _entries(mat: sp.Matrix):

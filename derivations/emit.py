@@ -25,6 +25,43 @@ from chain import THETA, ModelSpec, inertia_blocks, link_placements, point_in_fr
 from sympy.printing.numpy import NumPyPrinter
 
 HERE = Path(__file__).resolve().parent
+#: cos and sin of the base angles: theta1 and theta2 (or theta2/2 in half-angle frames)
+C1, S1, C2, S2 = sp.symbols("c1 s1 c2 s2", real=True)
+_PHI = sp.Symbol("phi", real=True)
+
+
+def half_angle(spec: ModelSpec, frame: str) -> bool:
+    """True when link orientations in the frame involve ``theta2/2`` (a joint frame)."""
+    return any(not pl.phi.coeff(THETA[1]).is_integer for pl in link_placements(spec, frame))
+
+
+def to_poly(expr: sp.Expr, half: bool) -> sp.Expr:
+    """``expr`` as a polynomial in ``c1, s1, c2, s2`` reduced modulo ``s^2 + c^2 = 1``.
+
+    ``c2, s2`` are the cosine and sine of ``theta2/2`` when ``half`` else of ``theta2``.
+    """
+    base = _PHI if half else THETA[1]
+    e = sp.expand(sp.expand_trig(expr.subs(THETA[1], 2 * _PHI) if half else expr))
+    e = sp.expand(e.subs({sp.cos(THETA[0]): C1, sp.sin(THETA[0]): S1,
+                          sp.cos(base): C2, sp.sin(base): S2}))
+    if e.has(THETA[0], THETA[1], _PHI):
+        raise ValueError(f"expression is not a trigonometric polynomial in the base angles: {e}")
+    return _reduce(e)
+
+
+def _reduce(e: sp.Expr) -> sp.Expr:
+    _, r = sp.reduced(sp.expand(e), [S1**2 + C1**2 - 1, S2**2 + C2**2 - 1], S1, S2, C1, C2)
+    return r
+
+
+def pdiff(p: sp.Expr, j: int, half: bool) -> sp.Expr:
+    """Exact ``d/dtheta_j`` of a polynomial in ``c1, s1, c2, s2`` (chain rule)."""
+    if j == 0:
+        d = -S1 * sp.diff(p, C1) + C1 * sp.diff(p, S1)
+    else:
+        k = sp.Rational(1, 2) if half else sp.Integer(1)
+        d = k * (-S2 * sp.diff(p, C2) + C2 * sp.diff(p, S2))
+    return _reduce(d)
 PRINTER = NumPyPrinter({"fully_qualified_modules": True, "allow_unknown_functions": False})
 
 
@@ -46,6 +83,7 @@ def _function(
     args: tuple[sp.Symbol, ...],
     outputs: list[tuple[str, sp.Matrix | sp.Array, tuple[int, ...]]],
     doc: str,
+    base_angles: bool | None = None,
 ) -> str:
     """One vectorised function returning arrays whose trailing axes are ``shape``."""
     flat: list[sp.Expr] = []
@@ -59,6 +97,11 @@ def _function(
     lines = [f"def {name}({arg_names}):", f'    """{doc}"""']
     lines.append(f"    {arg_names}, = _as_arrays({arg_names})")
     lines.append(f"    _shape = np.broadcast_shapes({', '.join(f'{a}.shape' for a in args)})")
+    used = set().union(*(e.free_symbols for e in flat)) if flat else set()
+    if base_angles is not None and used & {C1, S1, C2, S2}:
+        arg2 = "0.5 * theta2" if base_angles else "theta2"
+        lines.append("    c1, s1 = np.cos(theta1), np.sin(theta1)")
+        lines.append(f"    c2, s2 = np.cos({arg2}), np.sin({arg2})")
     for sym, expr in subs:
         lines.append(f"    {sym} = {_print(expr)}")
     k = 0
@@ -82,15 +125,20 @@ def _function(
     return "\n".join(lines) + "\n"
 
 
-def _derivative(mat: sp.Matrix, order: int) -> sp.Array:
+def _derivative(mat: sp.Matrix, order: int, half: bool) -> sp.Array:
+    """Derivatives of a matrix of base-angle polynomials: axis j (and i) first."""
+    def d(m: sp.Matrix, j: int) -> sp.Matrix:
+        return m.applyfunc(lambda p: pdiff(p, j, half))
+
     if order == 1:
-        return sp.Array([mat.diff(th).tolist() for th in THETA])
-    return sp.Array([[mat.diff(a).diff(b).tolist() for b in THETA] for a in THETA])
+        return sp.Array([d(mat, j).tolist() for j in (0, 1)])
+    return sp.Array([[d(d(mat, i), j).tolist() for j in (0, 1)] for i in (0, 1)])
 
 
 def module_text(spec: ModelSpec, frame: str) -> str:
     """Source text of the generated module for one model frame."""
-    loc, cpl, shp = inertia_blocks(spec, frame)
+    half = half_angle(spec, frame)
+    loc, cpl, shp = (b.applyfunc(lambda e: to_poly(e, half)) for b in inertia_blocks(spec, frame))
     k = loc.shape[0]
     link = spec.links[0]
     params = (link.J, link.m1, link.m2, link.l)
@@ -104,26 +152,29 @@ def module_text(spec: ModelSpec, frame: str) -> str:
             [("I_loc", loc, (k, k)), ("I_cpl", cpl, (k, 2)), ("I_shp", shp, (2, 2))],
             f"Locked inertia (...,{k},{k}), coupling (...,{k},2), shape inertia (...,2,2). "
             + doc_args,
+            half,
         ),
         _function(
             "inertia_blocks_d1",
             args,
             [
-                ("dI_loc", _derivative(loc, 1), (2, k, k)),
-                ("dI_cpl", _derivative(cpl, 1), (2, k, 2)),
-                ("dI_shp", _derivative(shp, 1), (2, 2, 2)),
+                ("dI_loc", _derivative(loc, 1, half), (2, k, k)),
+                ("dI_cpl", _derivative(cpl, 1, half), (2, k, 2)),
+                ("dI_shp", _derivative(shp, 1, half), (2, 2, 2)),
             ],
             "First derivatives; axis -3 (or -3 of each block) is d/dtheta_j. " + doc_args,
+            half,
         ),
         _function(
             "inertia_blocks_d2",
             args,
             [
-                ("ddI_loc", _derivative(loc, 2), (2, 2, k, k)),
-                ("ddI_cpl", _derivative(cpl, 2), (2, 2, k, 2)),
-                ("ddI_shp", _derivative(shp, 2), (2, 2, 2, 2)),
+                ("ddI_loc", _derivative(loc, 2, half), (2, 2, k, k)),
+                ("ddI_cpl", _derivative(cpl, 2, half), (2, 2, k, 2)),
+                ("ddI_shp", _derivative(shp, 2, half), (2, 2, 2, 2)),
             ],
             "Second derivatives d2/dtheta_i dtheta_j before the block axes. " + doc_args,
+            half,
         ),
     ]
     placed = link_placements(spec, frame)
@@ -149,23 +200,29 @@ def module_text(spec: ModelSpec, frame: str) -> str:
             )
         )
     if k == 1:
-        conn = (cpl / loc[0, 0]).applyfunc(sp.simplify)
-        dA = sp.Matrix([sp.diff(conn[0, 1], THETA[0]) - sp.diff(conn[0, 0], THETA[1])])
-        metric = shp - cpl.T * cpl / loc[0, 0]
+        q = loc[0, 0]
+        conn = cpl / q
+        dq = [pdiff(q, j, half) for j in (0, 1)]
+        dp = [[pdiff(cpl[0, i], j, half) for j in (0, 1)] for i in (0, 1)]
+        # dA = d1 A_2 - d2 A_1 with A_i = P_i / Q (quotient rule)
+        dA = ((dp[1][0] * q - cpl[0, 1] * dq[0]) - (dp[0][1] * q - cpl[0, 0] * dq[1])) / q**2
+        metric = shp - cpl.T * cpl / q
         parts.append(
             _function(
                 "connection",
                 args,
                 [("A", conn, (1, 2))],
                 "Closed-form connection A = I_cpl / I_loc, (...,1,2). " + doc_args,
+                half,
             )
         )
         parts.append(
             _function(
                 "exterior_derivative",
                 args,
-                [("dA", sp.Array([dA[0]]), (1,))],
+                [("dA", sp.Array([dA]), (1,))],
                 "Closed-form dA = dA_2/dtheta1 - dA_1/dtheta2, (...,1). " + doc_args,
+                half,
             )
         )
         parts.append(
@@ -174,6 +231,7 @@ def module_text(spec: ModelSpec, frame: str) -> str:
                 args,
                 [("M", metric, (2, 2))],
                 "Closed-form reduced metric M = I_shp - I_cpl^T I_cpl / I_loc. " + doc_args,
+                half,
             )
         )
     header = (
@@ -183,6 +241,8 @@ def module_text(spec: ModelSpec, frame: str) -> str:
         f"Source: derivations/*.py, sha256 {source_hash()}\n"
         f"Group rows: {', '.join(spec.frames[frame][1])}; shape variables: "
         f"{', '.join(spec.shape_names)} (arguments theta1, theta2).\n"
+        f"Inertia blocks are polynomials in c1, s1 = cos, sin(theta1) and c2, s2 = cos, sin("
+        f"{'theta2/2' if half else 'theta2'}).\n"
         '"""\n\n'
         "import numpy as np\n\n"
         f"MODEL = {spec.name!r}\nFRAME = {frame!r}\n"

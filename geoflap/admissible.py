@@ -46,8 +46,8 @@ slender links where the conic matrices (entries ``1/b^2``) are not.
 
 **Margin.** Shrinking both ellipses about their centres by ``s = 1 - margin`` replaces ``S_i``
 by ``s^2 S_i``: the test becomes ``mu (1 - mu) d^T adj(S(mu)) d - s^2 det S(mu)``. A tiny
-``margin`` makes exact tangency (e.g. the straight chain with ``c = 0``, whose neighbouring
-ellipses touch at the joint) count as touching rather than overlapping under rounding.
+``margin`` makes exact tangency (e.g. the straight chain with ``c = 0`` tested with
+``joint_clearance=0``: neighbours touch at the joint) count as touching under rounding.
 
 Adjacent links
 --------------
@@ -61,10 +61,17 @@ removes the lens. A hinge's material near the pin is not the link's body, so adj
 tested with the joint neighbourhood removed: each of the two ellipses is replaced by its image
 under the homothety about its *far* vertex that brings the joint-side vertex back to distance
 ``joint_clearance`` (default ``b``) from the joint, i.e. semi-axes scaled by
-``1 - (joint_clearance - c) / (2 a)``. The shrunk ellipse lies inside the link, so the rule only
-forgives overlap near the joint. When ``c >= joint_clearance`` the full ellipses are tested.
-Non-adjacent pairs are always tested with the full ellipses. With ``b -> 0`` the rule tends to
-the thin-link rule (neighbours collide only when folded, ``|psi| >= pi``).
+``1 - (joint_clearance - c) / (2 a)`` (0.95 for the default and ``b/a = 0.1``). The shrunk
+ellipse lies inside the link, so the rule forgives overlap near the joint (and a 5 % sliver of
+width). When ``c >= joint_clearance`` the full ellipses are tested; non-adjacent pairs always
+are. With ``b -> 0`` the rule tends to the thin-link rule (neighbours collide only when folded,
+``|psi| >= pi``); the fold limit is then ``pi - sqrt(2 b / a)`` to leading order.
+
+The fold limit depends on this modelling choice. Measured for ``b/a = 0.1``, ``c = 0``: a bend
+of 145.7, 156.0, 163.8 deg with ``joint_clearance = b/2, b, 2b``. For comparison, the full
+ellipses with a real gap (``joint_clearance`` irrelevant) fold to 109.6, 145.3, 155.4 deg for
+``c = 0.01, 0.05, 0.1``: with ``c > 0`` neighbours are disjoint when straight but still collide
+before the thin-link fold at ``pi``.
 """
 
 from __future__ import annotations
@@ -87,6 +94,7 @@ __all__ = [
     "diamond",
     "ellipse_separation",
     "ellipses_overlap",
+    "link_pairs",
     "link_separations",
     "parse_polygon",
     "thin_link_set",
@@ -146,10 +154,14 @@ def _edges(v: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Unit outward normals and offsets of the edges of a CCW ring."""
     e = np.roll(v, -1, axis=0) - v
     n = np.stack([e[:, 1], -e[:, 0]], axis=-1) / np.hypot(e[:, 0], e[:, 1])[:, None]
-    # Both end points of edge i satisfy G_i v <= h_i exactly in floating point.
-    h = np.maximum(_lhs(n, v)[np.arange(len(v)), np.arange(len(v))],
-                   _lhs(n, np.roll(v, -1, axis=0))[np.arange(len(v)), np.arange(len(v))])
-    return n, h
+    return n, _edge_offsets(n, v)
+
+
+def _edge_offsets(G: np.ndarray, v: np.ndarray) -> np.ndarray:
+    """``h_i`` such that both end points of edge ``i`` satisfy ``G_i v <= h_i`` exactly in
+    floating point (same arithmetic as :func:`_lhs`)."""
+    w = np.roll(v, -1, axis=0)
+    return np.maximum(v[:, 0] * G[:, 0] + v[:, 1] * G[:, 1], w[:, 0] * G[:, 0] + w[:, 1] * G[:, 1])
 
 
 @dataclass(frozen=True, eq=False)
@@ -188,7 +200,7 @@ class Polygon:
         scale = 1.0 + float(np.max(np.abs(v)))
         tol = _RTOL * scale
         turns = _cross(np.roll(v, -1, axis=0) - v, np.roll(v, -2, axis=0) - np.roll(v, -1, axis=0))
-        if np.any(turns <= tol * scale):
+        if np.any(turns <= 0):
             raise ValueError("vertices must be strictly convex and counter-clockwise; use "
                              "Polygon.from_vertices(vertices) to order and check them")
         slack = _lhs(G, v) - h  # (m vertices, m rows)
@@ -221,9 +233,13 @@ class Polygon:
         if len(v) < 3:
             raise ValueError(f"a polygon needs at least 3 distinct vertices, got {len(v)}: "
                              f"{v.tolist()}")
+        centred = v - v.mean(axis=0)
+        if np.linalg.svd(centred, compute_uv=False)[-1] <= tol:
+            raise ValueError(f"vertices {v.tolist()} are collinear: the polygon has zero area")
         area2 = float(np.sum(_cross(v, np.roll(v, -1, axis=0))))
         if abs(area2) <= tol * scale:
-            raise ValueError(f"vertices {v.tolist()} are collinear: the polygon has zero area")
+            raise ValueError(f"vertices {v.tolist()} enclose zero signed area: list the "
+                             f"vertices of a convex polygon in order around its boundary")
         if area2 < 0:
             v = v[::-1]
         # Drop vertices on an edge (collinear with their neighbours), repeatedly.
@@ -231,7 +247,8 @@ class Polygon:
             e_in = v - np.roll(v, 1, axis=0)
             e_out = np.roll(v, -1, axis=0) - v
             turn = _cross(e_in, e_out)
-            flat = np.abs(turn) <= tol * scale * (np.hypot(*e_in.T) + np.hypot(*e_out.T))
+            # distance from the vertex to the chord joining its neighbours <= tol
+            flat = np.abs(turn) <= tol * np.hypot(*(e_in + e_out).T)
             # a vertex where the ring doubles back on itself is not "flat": it is non-convex
             flat &= np.sum(e_in * e_out, axis=-1) > 0
             if not np.any(flat) or len(v) - np.count_nonzero(flat) < 3:
@@ -244,7 +261,7 @@ class Polygon:
         if bad.size:
             raise ValueError(
                 f"vertices must form a convex polygon listed in order around its boundary; "
-                f"the turn at vertex {v[bad[0]].tolist()} is reflex or flat back "
+                f"the turn at vertex {v[bad[0]].tolist()} is reflex (or the ring doubles back) "
                 f"(vertices {v.tolist()})"
             )
         winding = float(np.sum(np.arctan2(turn, np.sum(e_in * e_out, axis=-1)))) / (2 * math.pi)
@@ -253,13 +270,14 @@ class Polygon:
                 f"vertices wind {winding:.3g} times around the polygon (self-intersecting "
                 f"ring): list the vertices of a convex polygon in order, got {v.tolist()}"
             )
-        v = _canonical_start(v, tol)
+        v = _canonical_start(v, tol) + 0.0  # (+ 0.0 turns -0.0 into 0.0)
         G, h = _edges(v)
         return cls(G, h, v)
 
     @classmethod
     def from_inequalities(cls, G, h) -> Polygon:
-        """Polygon ``{theta : G theta <= h}``; rows are normalised and redundant rows dropped.
+        """Polygon ``{theta : G theta <= h}``; rows are normalised and redundant rows dropped
+        (including zero rows ``0 <= h_i`` with ``h_i >= 0``).
 
         Raises ``ValueError`` when the set is unbounded, empty or of zero area, or for
         NaN/inf or mismatched shapes (``G (m, 2)``, ``h (m,)``).
@@ -283,10 +301,10 @@ class Polygon:
         k = int(np.argmax(gaps))
         if gaps[k] >= math.pi - 1e-12:
             mid = angles[k] + gaps[k] / 2
+            dx, dy = (round(f(mid), 12) + 0.0 for f in (math.cos, math.sin))
             raise ValueError(
-                f"G theta <= h is unbounded: no row limits the direction "
-                f"({math.cos(mid):.3g}, {math.sin(mid):.3g}); add a row g with "
-                f"g . direction > 0"
+                f"G theta <= h is unbounded: no row limits the direction ({dx:.3g}, {dy:.3g}); "
+                f"add a row g with g . direction > 0"
             )
         scale = 1.0 + float(np.max(np.abs(h)))
         tol = _RTOL * scale
@@ -316,10 +334,7 @@ class Polygon:
             cand = np.flatnonzero(active & (G @ Gs[e] > 1 - 1e-9))
             if cand.size:
                 Gs[e], hs[e] = G[cand[0]], h[cand[0]]
-        idx = np.arange(len(vs))
-        hs = np.maximum(hs, np.maximum(_lhs(Gs, vs)[idx, idx],
-                                       _lhs(Gs, np.roll(vs, -1, axis=0))[idx, idx]))
-        return cls(Gs, hs, vs)
+        return cls(Gs, np.maximum(hs, _edge_offsets(Gs, vs)), vs)
 
     # -- queries ------------------------------------------------------------------------------
     def inequalities(self) -> tuple[np.ndarray, np.ndarray]:
@@ -370,13 +385,19 @@ def thin_link_set() -> Polygon:
 
 def box(lo, hi) -> Polygon:
     """The rectangle ``lo <= theta <= hi`` (each a pair, or a scalar for both components)."""
-    lo_a = np.broadcast_to(_finite_array(lo, "lo", "() or (2,)", np.ndim(lo)), (2,))
-    hi_a = np.broadcast_to(_finite_array(hi, "hi", "() or (2,)", np.ndim(hi)), (2,))
+    lo_a, hi_a = (_pair(x, name) for x, name in ((lo, "lo"), (hi, "hi")))
     if np.any(lo_a >= hi_a):
         raise ValueError(f"box needs lo < hi componentwise, got lo={lo_a.tolist()}, "
                          f"hi={hi_a.tolist()}")
     (x0, y0), (x1, y1) = lo_a, hi_a
     return Polygon.from_vertices([(x0, y0), (x1, y0), (x1, y1), (x0, y1)])
+
+
+def _pair(value, name: str) -> np.ndarray:
+    arr = _finite_array(value, name, "() or (2,)", min(np.ndim(value), 1))
+    if arr.shape not in ((), (2,)):
+        raise ValueError(f"{name} must be a number or a pair (theta1, theta2), got {value!r}")
+    return np.broadcast_to(arr, (2,))
 
 
 def _positive(value, name: str) -> float:
@@ -467,6 +488,12 @@ def _contact_cubic(pose1, axes1, pose2, axes2, shrink: float):
     ``a1 b1 a2 b2``, with both ellipses scaled by ``shrink`` about their centres."""
     pose1, pose2 = np.asarray(pose1, dtype=float), np.asarray(pose2, dtype=float)
     axes1, axes2 = np.asarray(axes1, dtype=float), np.asarray(axes2, dtype=float)
+    for arr, name, k in ((pose1, "pose1", 3), (pose2, "pose2", 3), (axes1, "axes1", 2),
+                         (axes2, "axes2", 2)):
+        if arr.ndim == 0 or arr.shape[-1] != k:
+            raise ValueError(f"{name} must have a last axis of length {k}, got shape {arr.shape}")
+    if not (np.all(np.isfinite(pose1)) and np.all(np.isfinite(pose2))):
+        raise ValueError("ellipse poses (phi, x, y) must be finite")
     a1, b1, a2, b2 = axes1[..., 0], axes1[..., 1], axes2[..., 0], axes2[..., 1]
     if np.any(~(np.minimum(np.minimum(a1, b1), np.minimum(a2, b2)) > 0)):
         raise ValueError("ellipse semi-axes (a, b) must be positive and finite")
@@ -499,9 +526,9 @@ def _cubic_max_01(c0, c1, c2, c3) -> np.ndarray:
     q = -(c2 + np.copysign(sq, c2))
     with np.errstate(divide="ignore", invalid="ignore"):
         roots = (q / (3 * c3), c1 / q, -c1 / (2 * c2))
+    # Evaluating p at extra points of [0, 1] (a spurious or clipped root) cannot exceed the max.
     for r in roots:
-        r = np.where(np.isfinite(r) & (disc >= 0), r, 0.0)
-        best = np.maximum(best, p(np.clip(r, 0.0, 1.0)))
+        best = np.maximum(best, p(np.clip(np.where(np.isfinite(r), r, 0.0), 0.0, 1.0)))
     return best
 
 
@@ -526,11 +553,6 @@ def ellipses_overlap(pose1, axes1, pose2, axes2, margin: float = 0.0) -> np.ndar
 
 
 # -- links of a model -----------------------------------------------------------------------------
-def _link_ellipses(model: Model, params: LinkParams, theta: np.ndarray):
-    poses = model.frame().module.link_poses(theta[..., 0], theta[..., 1], params.l)
-    return poses  # (..., N, 3)
-
-
 def _joint_direction(p1: np.ndarray, p2: np.ndarray, l: float) -> tuple[np.ndarray, np.ndarray]:
     """Unit vectors from each centre towards the joint the two links share, ``(..., 2)``."""
     u1 = np.stack([np.cos(p1[..., 0]), np.sin(p1[..., 0])], axis=-1)
@@ -591,7 +613,7 @@ def link_separations(
     m = get_model(model)
     t = as_shapes(theta)
     delta = _clearance(params, joint_clearance)
-    poses = _link_ellipses(m, params, t)
+    poses = m.frame().module.link_poses(t[..., 0], t[..., 1], params.l)  # (..., N, 3)
     full = np.array([params.a, params.b])
     out = []
     for i, j in link_pairs(m):

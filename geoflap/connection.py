@@ -19,7 +19,7 @@ import numpy as np
 
 from geoflap.models import Frame, Model, get_model
 from geoflap.params import PAPER, LinkParams
-from geoflap.reduction import reduce
+from geoflap.reduction import as_shapes, reduce
 from geoflap.se2 import bracket
 
 
@@ -34,8 +34,16 @@ def connection(
     params: LinkParams = PAPER,
     frame: str | Frame | None = None,
 ) -> np.ndarray:
-    """Mechanical connection ``A(theta)``, shape ``(..., k, 2)``; ``xi = -A thetadot``."""
-    return reduce(model, theta, params, frame).A
+    """Mechanical connection ``A(theta)``, shape ``(..., k, 2)``; ``xi = -A thetadot``.
+
+    Abelian frames use the generated closed form ``A = I_cpl / I_loc``; SE(2) frames solve
+    ``I_loc A = I_cpl``.
+    """
+    _, fr = _frame(model, frame)
+    if fr.abelian:
+        th = as_shapes(theta)
+        return fr.module.connection(th[..., 0], th[..., 1], *params.symbols())
+    return reduce(model, theta, params, fr).A
 
 
 def exterior_derivative(

@@ -26,7 +26,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from geoflap import fourier, se2
-from geoflap.connection import curvature, exterior_derivative
+from geoflap.connection import connection, curvature, exterior_derivative
 from geoflap.models import Frame, Model, get_model
 from geoflap.params import PAPER, LinkParams
 from geoflap.reduction import as_shapes, reduce
@@ -80,7 +80,7 @@ def displacement_line(
     """(a) ``-closed integral of A(theta) . dtheta``, shape (..., k)."""
     m, fr = _frame(model, frame)
     th = periodic_samples(samples)
-    A = reduce(m, th, params, fr).A
+    A = connection(m, th, params, fr)
     thdot = fourier.spectral_derivative(th)
     return -np.einsum("...nri,...ni->...r", A, thdot) / th.shape[-2]
 

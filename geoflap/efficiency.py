@@ -20,11 +20,13 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from geoflap import fourier
 from geoflap.admissible import Polygon, diamond
-from geoflap.displacement import displacement_line, net_displacement, periodic_samples
+from geoflap.displacement import displacement_line, holonomy, periodic_samples
 from geoflap.models import Model, get_model
 from geoflap.params import PAPER, LinkParams
-from geoflap.torque import energy_cost, torque_effort
+from geoflap.reduction import reduce
+from geoflap.torque import _period, discrete_torques, energy_cost_from, torques_from
 
 #: ``|D|`` below this fraction of the loop's squared extent counts as zero displacement.
 DEGENERATE_RTOL = 1e-12
@@ -66,23 +68,43 @@ def evaluate(
     params: LinkParams = PAPER,
     polygon: Polygon | None = None,
     torque_method: str = "continuous",
+    rotation: bool = True,
 ) -> Efficiency:
-    """Evaluate ``D, W, E, delta``, rotation and admissibility of strokes (..., N, 2)."""
+    """Evaluate ``D, W, E, delta``, rotation and admissibility of strokes (..., N, 2).
+
+    One evaluation of the connection and metric at the samples serves ``D``, ``W`` and ``E``
+    (in the model's forward frame). ``rotation=False`` skips the net rotation (reported as
+    NaN), which needs an SE(2) frame; for the flapper it is zero by symmetry.
+    """
     m = get_model(model)
     th = periodic_samples(samples)
     poly = polygon if polygon is not None else diamond()
-    T = np.broadcast_to(np.asarray(period, dtype=float), th.shape[:-2])
-    D = net_displacement(m, th, params)
-    W = torque_effort(m, th, T, params, method=torque_method)
-    E = energy_cost(m, th, T, params)
+    T = np.broadcast_to(_period(period), th.shape[:-2])
+    fr, row = m.forward_frame()
+    r = reduce(m, th, params, fr, order=1)
+    if fr.abelian:
+        thdot = fourier.spectral_derivative(th)
+        D = -np.einsum("...ni,...ni->...", r.A[..., row, :], thdot) / th.shape[-2]
+    else:
+        D = holonomy(m, th, params, fr).g[..., ("x", "y", "beta").index(fr.rows[row])]
+    if torque_method == "continuous":
+        tau = torques_from(r, th, T)
+    elif torque_method == "discrete":
+        tau = discrete_torques(m, th, T, params)
+    else:
+        raise ValueError(f"torque_method must be 'continuous' or 'discrete', got "
+                         f"{torque_method!r}")
+    W = T * np.mean(np.sum(tau**2, axis=-1), axis=-1)
+    E = energy_cost_from(r, th, T)
     extent = np.ptp(th, axis=-2).max(axis=-1)
     degenerate = np.abs(D) <= DEGENERATE_RTOL * np.maximum(extent, 1e-300) ** 2
     absd = np.where(degenerate, 1.0, np.abs(D))
     delta = np.where(degenerate, np.inf, W / absd)
     e_per_d = np.where(degenerate, np.inf, E / absd)
     violation = poly.violation(th).max(axis=-1)
+    rot = net_rotation(m, th, params) if rotation else np.full(D.shape, np.nan)
     return Efficiency(
         D=D, W=W, E=E, delta=delta, energy_per_distance=e_per_d,
-        net_rotation=net_rotation(m, th, params), admissible=violation <= 1e-12,
+        net_rotation=rot, admissible=violation <= 1e-12,
         max_violation=violation, degenerate=degenerate, period=np.asarray(T),
     )

@@ -63,6 +63,14 @@ def _t(x: np.ndarray) -> np.ndarray:
     return np.swapaxes(x, -1, -2)
 
 
+def _mm(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """``a @ b``; an outer product by broadcasting when the inner dimension is 1 (abelian
+    frames), which is much faster than stacked 1x1 matmuls."""
+    if a.shape[-1] == 1:
+        return a * b
+    return a @ b
+
+
 def _solve(loc: np.ndarray, rhs: np.ndarray) -> np.ndarray:
     if loc.shape[-1] == 1:
         return rhs / loc
@@ -85,13 +93,13 @@ def reduce(
     args = (th[..., 0], th[..., 1], *params.symbols())
     loc, cpl, shp = fr.module.inertia_blocks(*args)
     A = _solve(loc, cpl)
-    M = shp - _t(cpl) @ A
+    M = shp - _mm(_t(cpl), A)
     if order == 0:
         return Reduced(A, M)
     d_loc, d_cpl, d_shp = fr.module.inertia_blocks_d1(*args)
     loc_j, A_j, cpl_j = loc[..., None, :, :], A[..., None, :, :], cpl[..., None, :, :]
-    dA = _solve(loc_j, d_cpl - d_loc @ A_j)
-    dM = d_shp - _t(d_cpl) @ A_j - _t(cpl_j) @ dA
+    dA = _solve(loc_j, d_cpl - _mm(d_loc, A_j))
+    dM = d_shp - _mm(_t(d_cpl), A_j) - _mm(_t(cpl_j), dA)
     dM = 0.5 * (dM + _t(dM))
     if order == 1:
         return Reduced(A, M, dA, dM)
@@ -103,16 +111,16 @@ def reduce(
     A_ij = A[..., None, None, :, :]
     ddA = _solve(
         loc[..., None, None, :, :],
-        dd_cpl - dd_loc @ A_ij - dloc_i @ dA_j - dloc_j @ dA_i,
+        dd_cpl - _mm(dd_loc, A_ij) - _mm(dloc_i, dA_j) - _mm(dloc_j, dA_i),
     )
     dcpl_i = d_cpl[..., :, None, :, :]
     dcpl_j = d_cpl[..., None, :, :, :]
     ddM = (
         dd_shp
-        - _t(dd_cpl) @ A_ij
-        - _t(dcpl_i) @ dA_j
-        - _t(dcpl_j) @ dA_i
-        - _t(cpl[..., None, None, :, :]) @ ddA
+        - _mm(_t(dd_cpl), A_ij)
+        - _mm(_t(dcpl_i), dA_j)
+        - _mm(_t(dcpl_j), dA_i)
+        - _mm(_t(cpl[..., None, None, :, :]), ddA)
     )
     ddM = 0.5 * (ddM + _t(ddM))
     return Reduced(A, M, dA, dM, ddA, ddM)

@@ -61,6 +61,9 @@ _SUFFIXES = (".csv", ".json")
 # arc length: the speed's spectrum must fall below this (relative to the mean speed)
 _ARC_TOL = 1e-13
 _ARC_MAX_POINTS = 1 << 17
+# retiming: the new stroke's velocity spectrum must fall below this in its top quarter
+_RETIME_TOL = 1e-6
+_RETIME_MAX_SAMPLES = 8192
 
 
 class FourierCoefficients(NamedTuple):
@@ -74,6 +77,11 @@ class FourierCoefficients(NamedTuple):
     sin: np.ndarray
 
 
+def _show(value: Any) -> str:
+    """``repr`` of a user's value, numpy scalars shown as plain Python numbers."""
+    return repr(value.item() if isinstance(value, np.generic) else value)
+
+
 def _check_period(period: Any, name: str = "period") -> float:
     if (
         isinstance(period, bool)
@@ -82,7 +90,7 @@ def _check_period(period: Any, name: str = "period") -> float:
         or period <= 0
     ):
         raise ValueError(
-            f"{name} must be a finite number > 0 (the duration of one stroke), got {period!r}"
+            f"{name} must be a finite number > 0 (the duration of one stroke), got {_show(period)}"
         )
     return float(period)
 
@@ -90,7 +98,7 @@ def _check_period(period: Any, name: str = "period") -> float:
 def _check_count(n: Any, name: str = "n") -> int:
     if isinstance(n, bool) or not isinstance(n, numbers.Integral) or n < MIN_SAMPLES:
         raise ValueError(f"{name} must be an integer >= {MIN_SAMPLES} (samples per stroke), "
-                         f"got {n!r}")
+                         f"got {_show(n)}")
     return int(n)
 
 
@@ -142,8 +150,9 @@ def _fine(samples: np.ndarray, p: int) -> tuple[np.ndarray, np.ndarray]:
 class _ArcLength:
     """Arc length ``L(u) = integral_0^u s`` of a periodic speed ``s(u)`` from its Fourier series.
 
-    ``s`` is sampled at ``p`` points; ``L(u) = s0 u + sum_m Re(C_m (e^{2 pi i m u} - 1) /
-    (2 pi i m))`` is exact for the trigonometric interpolant of ``s``.
+    ``s`` is sampled at ``p`` points ``u_j = j/p``; with ``s(u) = s0 + sum_m Re(C_m e^{2 pi i m
+    u})`` (its trigonometric interpolant), ``L(u) = s0 u + sum_m Re(C_m (e^{2 pi i m u} - 1) /
+    (2 pi i m))`` exactly; ``s0`` is the total length.
     """
 
     def __init__(self, s: np.ndarray) -> None:
@@ -153,32 +162,68 @@ class _ArcLength:
         if p % 2 == 0:
             c[-1] *= 0.5
         self.mean = float(c[0].real)
-        big = np.nonzero(np.abs(c[1:]) > 1e-17 * max(self.mean, 1e-300))[0]
-        keep = int(big[-1]) + 1 if big.size else 0
-        self.modes = np.arange(1, keep + 1)
-        self.coef = c[1 : keep + 1]
-        s_closed = np.append(s, s[0])
+        m = np.arange(1, c.shape[0])
+        w = c[1:] / (2j * np.pi * m)
+        # exact table at the nodes: L_j (by FFT) and s_j
+        y = np.zeros(c.shape[0], dtype=complex)
+        y[1:] = w * (p / 2)
+        if p % 2 == 0:
+            y[-1] = 0.0  # the Nyquist cosine's antiderivative vanishes at the nodes
+        periodic = np.fft.irfft(y, n=p) - np.real(np.sum(w[: p // 2 - 1 if p % 2 == 0 else None]))
         self.grid_u = np.arange(p + 1) / p
-        self.grid_L = np.concatenate([[0.0], np.cumsum(0.5 * (s_closed[1:] + s_closed[:-1]) / p)])
+        self.grid_L = np.append(self.mean * self.grid_u[:-1] + periodic, self.mean)
+        self.grid_L[0] = 0.0
+        self.grid_s = np.append(s, s[0])
+        big = np.nonzero(np.abs(c[1:]) > 1e-16 * max(self.mean, 1e-300))[0]
+        keep = int(big[-1]) + 1 if big.size else 0
+        self.modes = m[:keep]
+        self.coef = c[1 : keep + 1]
 
     def __call__(self, u: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """``L(u)`` and ``s(u)``."""
-        e = np.exp(2j * np.pi * np.outer(u, self.modes))
-        w = 2j * np.pi * self.modes
-        L = self.mean * u + np.real((e - 1.0) @ (self.coef / w))
-        s = self.mean + np.real(e @ self.coef)
+        """``L(u)`` and ``s(u)`` at points ``u`` (M,), from the series."""
+        L = self.mean * u
+        s = np.full_like(u, self.mean)
+        w = self.coef / (2j * np.pi * self.modes)
+        for lo in range(0, u.shape[0], 512):  # blocks bound the (block, modes) matrix
+            e = np.exp(2j * np.pi * np.outer(u[lo : lo + 512], self.modes))
+            L[lo : lo + 512] += np.real(e @ w) - np.real(np.sum(w))
+            s[lo : lo + 512] += np.real(e @ self.coef)
         return L, s
 
     def inverse(self, targets: np.ndarray) -> np.ndarray:
-        """``u`` with ``L(u) = target`` (Newton from the trapezoid table; ``s > 0``)."""
-        u = np.interp(targets, self.grid_L * (self.mean / self.grid_L[-1]), self.grid_u)
-        for _ in range(50):
+        """``u`` with ``L(u) = target`` for targets in ``[0, s0)``.
+
+        Newton on the cubic Hermite interpolant of the node table (cheap, accurate to
+        ``O(p^-4)``), then Newton on the series until the step is below ``1e-13``.
+        """
+        gu, gL, gs = self.grid_u, self.grid_L, self.grid_s
+        j = np.clip(np.searchsorted(gL, targets, side="right") - 1, 0, gu.shape[0] - 2)
+        h = gu[j + 1] - gu[j]
+        L0, L1, d0, d1 = gL[j], gL[j + 1], gs[j] * h, gs[j + 1] * h
+        x = np.clip((targets - L0) / np.maximum(L1 - L0, 1e-300), 0.0, 1.0)
+        for _ in range(8):
+            h00, h10 = 2 * x**3 - 3 * x**2 + 1, x**3 - 2 * x**2 + x
+            h01, h11 = -2 * x**3 + 3 * x**2, x**3 - x**2
+            f = h00 * L0 + h10 * d0 + h01 * L1 + h11 * d1 - targets
+            df = (6 * x**2 - 6 * x) * (L0 - L1) + (3 * x**2 - 4 * x + 1) * d0 \
+                + (3 * x**2 - 2 * x) * d1
+            x = np.clip(x - f / np.maximum(df, 1e-300), 0.0, 1.0)
+        u = gu[j] + x * h
+        for _ in range(10):
             L, s = self(u)
             du = (L - targets) / s
             u = u - du
-            if np.max(np.abs(du), initial=0.0) < 1e-15:
-                break
+            if np.max(np.abs(du), initial=0.0) < 1e-9:
+                break  # quadratic convergence: the next step would be below 1e-16
         return u
+
+
+def _unresolved(samples: np.ndarray) -> float:
+    """Largest ``m |c_m|`` over the top quarter of harmonics, relative to its peak (0..1)."""
+    n = samples.shape[0]
+    spec = np.abs(np.fft.rfft(samples, axis=0)).max(axis=1) * np.arange(n // 2 + 1)
+    peak = float(spec.max())
+    return 0.0 if peak == 0.0 else float(spec[max(1, n // 4) :].max() / peak)
 
 
 def _times_closed(samples: np.ndarray, times: np.ndarray, period: float) -> None:
@@ -350,7 +395,8 @@ class Stroke:
     __hash__ = None  # type: ignore[assignment]
 
     def __repr__(self) -> str:
-        return f"Stroke(n={self.n}, period={self.period!r}, start={tuple(self.samples[0])!r})"
+        start = tuple(float(x) for x in self.samples[0])
+        return f"Stroke(n={self.n}, period={self.period!r}, start={start!r})"
 
     # ------------------------------------------------------------------ construction
     @classmethod
@@ -382,7 +428,7 @@ class Stroke:
                              f"got shape {t.shape}")
         if not np.all(np.isfinite(t)):
             bad = int(np.argwhere(~np.isfinite(t))[0, 0])
-            raise ValueError(f"times must be finite; times[{bad}] is {t[bad]}")
+            raise ValueError(f"times must be finite; times[{bad}] is {float(t[bad])}")
         if t.shape[0] > 1 and t[-1] == period and np.array_equal(arr[-1], arr[0]):
             arr, t = arr[:-1], t[:-1]
         if arr.shape[0] < MIN_SAMPLES:
@@ -391,12 +437,13 @@ class Stroke:
         steps = np.diff(t)
         if np.any(steps <= 0):
             k = int(np.argmax(steps <= 0))
-            raise ValueError(f"times must be strictly increasing; times[{k}] = {t[k]!r} is "
-                             f"followed by times[{k + 1}] = {t[k + 1]!r}")
-        if t[0] < 0 or t[-1] >= period:
-            k = 0 if t[0] < 0 else t.shape[0] - 1
+            raise ValueError(f"times must be strictly increasing; times[{k}] = {float(t[k])!r} "
+                             f"is followed by times[{k + 1}] = {float(t[k + 1])!r}")
+        out = np.flatnonzero((t < 0) | (t >= period))
+        if out.size:
+            k = int(out[0])
             raise ValueError(f"times must lie in [0, period) = [0, {period!r}); times[{k}] is "
-                             f"{t[k]!r} (is the period right?)")
+                             f"{float(t[k])!r} (is the period right?)")
         _times_closed(arr, t, period)
         n_out = arr.shape[0] if n is None else _check_count(n)
         grid = np.arange(n_out) * (period / n_out)
@@ -463,10 +510,10 @@ class Stroke:
         if isinstance(tilt, bool) or not isinstance(tilt, numbers.Real) or not math.isfinite(
             tilt
         ):
-            raise ValueError(f"tilt must be a finite angle in radians, got {tilt!r}")
+            raise ValueError(f"tilt must be a finite angle in radians, got {_show(tilt)}")
         if r[0] == 0 and r[1] == 0:
             raise ValueError(f"radii must not both be zero (that is a point, not a stroke), "
-                             f"got {tuple(r)}")
+                             f"got {tuple(float(x) for x in r)}")
         n = _check_count(n)
         phase = 2.0 * np.pi * np.arange(n) / n
         ct, st = math.cos(tilt), math.sin(tilt)
@@ -574,7 +621,7 @@ class Stroke:
         Nyquist harmonic ``m = N/2`` is a pure cosine (``b = 0``).
         """
         if isinstance(k, bool) or not isinstance(k, numbers.Integral) or k < 0:
-            raise ValueError(f"k (number of harmonics) must be an integer >= 0, got {k!r}")
+            raise ValueError(f"k (number of harmonics) must be an integer >= 0, got {_show(k)}")
         n = self.n
         spec = np.fft.rfft(self.samples, axis=0) / n
         mean = spec[0].real.copy()
@@ -596,7 +643,7 @@ class Stroke:
     def shifted(self, k: int) -> Stroke:
         """The same stroke started at sample ``k`` (any integer, taken modulo ``N``)."""
         if isinstance(k, bool) or not isinstance(k, numbers.Integral):
-            raise ValueError(f"k must be an integer sample index, got {k!r}")
+            raise ValueError(f"k must be an integer sample index, got {_show(k)}")
         return Stroke(np.roll(self.samples, -int(k), axis=0), self.period)
 
     def with_period(self, period: float) -> Stroke:
@@ -674,16 +721,42 @@ class Stroke:
         :data:`geoflap.params.PAPER`). The new samples are the old interpolant at the times
         ``u_j`` with ``L(u_j) = j L / n`` (``L`` the arc length, from the speed's Fourier
         series; ``u_j`` by Newton's method). Net motion does not change; torque effort does.
-        ``n`` (default ``N``) must resolve the retimed stroke, which has more harmonics
-        than the original when the speed varies a lot.
+        The retimed stroke has more harmonics than the original when the speed varies a lot
+        (the reduced metric of the flapper is strongly anisotropic, so ``kind='metric'``
+        often needs several times ``N``). ``n=None``: the first of ``N, 2N, 4N, ...`` (up to
+        ``max(N, 8192)``) whose velocity spectrum has decayed to ``1e-6`` of its peak (or to
+        the original's level) in its top quarter; an explicit ``n`` is used as given. Either
+        way a :class:`RuntimeWarning` says when the result is under-resolved.
         """
         kind, model, params = _check_kind(kind, model, params)
-        n = self.n if n is None else _check_count(n)
         arc = self._arc_length(kind, model, params)
-        u = arc.inverse(np.arange(n) * (arc.mean / n))
-        samples = fourier.interpolate(self.samples, u)
-        samples[0] = self.samples[0]
+        target = max(_RETIME_TOL, _unresolved(self.samples))
+        if n is None:
+            n = self.n
+            while True:
+                samples = self._retime_at(arc, n)
+                tail = _unresolved(samples)
+                if tail <= target or 2 * n > max(self.n, _RETIME_MAX_SAMPLES):
+                    break
+                n *= 2
+        else:
+            samples = self._retime_at(arc, _check_count(n))
+            tail = _unresolved(samples)
+        if tail > target:
+            warnings.warn(
+                f"the retimed stroke is under-resolved with n={n} samples: the top quarter of "
+                f"its velocity spectrum is {tail:.1e} of its peak, so its speed is constant only "
+                f"to roughly that level; pass a larger n, e.g. n={4 * n}",
+                RuntimeWarning,
+                stacklevel=2,
+            )
         return Stroke(samples, self.period)
+
+    def _retime_at(self, arc: _ArcLength, n: int) -> np.ndarray:
+        u = arc.inverse(np.arange(n) * (arc.mean / n))
+        samples = np.asarray(fourier.interpolate(self.samples, u))
+        samples[0] = self.samples[0]
+        return samples
 
     # ------------------------------------------------------------------ geometry
     def area(self, of: str = "interpolant") -> float:
@@ -718,7 +791,7 @@ class Stroke:
 
             polygon = admissible.diamond()
         if isinstance(tol, bool) or not isinstance(tol, numbers.Real) or not tol >= 0:
-            raise ValueError(f"tol must be a number >= 0 (radians), got {tol!r}")
+            raise ValueError(f"tol must be a number >= 0 (radians), got {_show(tol)}")
         excess = np.asarray(polygon.violation(self.samples), dtype=float)
         outside = np.nonzero(excess > tol)[0]
         if outside.size and not allow_outside:

@@ -27,7 +27,7 @@ import numpy as np
 from geoflap import fourier
 from geoflap.models import Model
 from geoflap.params import PAPER, LinkParams
-from geoflap.reduction import reduce
+from geoflap.reduction import Reduced, reduce
 
 
 def _period(period: float | np.ndarray) -> np.ndarray:
@@ -67,14 +67,25 @@ def torques(
     """(a) Continuous inverse dynamics ``tau = M thetaddot + Gamma[thetadot, thetadot]`` at the
     samples (..., N, 2); ``period`` broadcasts over the leading axes."""
     th = np.asarray(samples, dtype=float)
+    return torques_from(reduce(model, th, params, order=1), th, period)
+
+
+def torques_from(r: Reduced, samples: np.ndarray, period: float | np.ndarray) -> np.ndarray:
+    """:func:`torques` from an already evaluated :class:`~geoflap.reduction.Reduced`
+    (``order >= 1``) at the samples."""
     T = _period(period)[..., None, None]
-    vel = fourier.spectral_derivative(th) / T
-    acc = fourier.spectral_derivative(fourier.spectral_derivative(th)) / T**2
-    r = reduce(model, th, params, order=1)
-    first = _first_kind(r.dM)
-    return np.einsum("...ij,...j->...i", r.M, acc) + np.einsum(
-        "...ijk,...j,...k->...i", first, vel, vel
-    )
+    d1 = fourier.spectral_derivative(samples)
+    vel = d1 / T
+    acc = fourier.spectral_derivative(d1) / T**2
+    M, dM = r.M, r.dM
+    v0, v1 = vel[..., 0], vel[..., 1]
+    # tau = M acc + (dM/dt) v - 1/2 (v^T d_i M v), dM/dt = v_j d_j M
+    qform = (dM[..., :, 0, 0] * (v0 * v0)[..., None] + 2 * dM[..., :, 0, 1] * (v0 * v1)[..., None]
+             + dM[..., :, 1, 1] * (v1 * v1)[..., None])  # (..., i): v^T d_i M v
+    dMv = dM[..., 0, :, :] * v0[..., None, None] + dM[..., 1, :, :] * v1[..., None, None]
+    mdot_v = dMv[..., :, 0] * v0[..., None] + dMv[..., :, 1] * v1[..., None]  # (d/dt M) v
+    m_acc = M[..., :, 0] * acc[..., 0, None] + M[..., :, 1] * acc[..., 1, None]
+    return m_acc + mdot_v - 0.5 * qform
 
 
 def _dld(M, dM, delta, h):
@@ -125,7 +136,14 @@ def energy_cost(
 ) -> np.ndarray:
     """Mechanical-energy cost ``E = integral_0^T thetadot^T M thetadot dt``, shape (...)."""
     th = np.asarray(samples, dtype=float)
+    return energy_cost_from(reduce(model, th, params), th, period)
+
+
+def energy_cost_from(r: Reduced, samples: np.ndarray, period: float | np.ndarray) -> np.ndarray:
+    """:func:`energy_cost` from an evaluated :class:`~geoflap.reduction.Reduced`."""
     T = _period(period)
-    vel = fourier.spectral_derivative(th) / T[..., None, None]
-    M = reduce(model, th, params).M
-    return T * np.mean(np.einsum("...i,...ij,...j->...", vel, M, vel), axis=-1)
+    v = fourier.spectral_derivative(samples) / T[..., None, None]
+    M = r.M
+    vmv = M[..., 0, 0] * v[..., 0] ** 2 + 2 * M[..., 0, 1] * v[..., 0] * v[..., 1] \
+        + M[..., 1, 1] * v[..., 1] ** 2
+    return T * np.mean(vmv, axis=-1)

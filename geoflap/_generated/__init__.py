@@ -1,9 +1,9 @@
 """Generated model code. DO NOT EDIT: regenerate with `geoflap derive`.
 
-Source: derivations/*.py, sha256 6c9f2ce62cb4aae70f3700b229c7e1a392a0a7e70e9df98b7035885a96f82ba8
+Source: derivations/*.py, sha256 14ad4d2682af819316d10ed25be252831954772e9ff5ed0896f3d9ba7288573f
 """
 
-SOURCE_SHA256 = '6c9f2ce62cb4aae70f3700b229c7e1a392a0a7e70e9df98b7035885a96f82ba8'
+SOURCE_SHA256 = '14ad4d2682af819316d10ed25be252831954772e9ff5ed0896f3d9ba7288573f'
 
 #: (model, frame) -> module name in this package
 MODULES = {

@@ -1,0 +1,152 @@
+"""Command line, generated-code freshness, LaTeX output and the curvature figure."""
+
+from __future__ import annotations
+
+import json
+import shutil
+
+import numpy as np
+import pytest
+from click.testing import CliRunner
+from matplotlib.image import imread
+
+from geoflap import derive
+from geoflap.cli import main
+from geoflap.connection import exterior_derivative
+from geoflap.displacement import net_displacement
+from geoflap.models import get_model
+from geoflap.params import LinkParams
+from geoflap.reduction import reduce
+
+
+def run(*args: str):
+    return CliRunner().invoke(main, list(args), catch_exceptions=False)
+
+
+@pytest.fixture(scope="module")
+def generated_dir(tmp_path_factory):
+    """A copy of the committed generated code, to tamper with."""
+    out = tmp_path_factory.mktemp("generated")
+    src = derive.DERIVATIONS.parent / "geoflap" / "_generated"
+    for path in src.glob("*.py"):
+        shutil.copy(path, out / path.name)
+    return out
+
+
+def test_committed_generated_code_is_fresh():
+    """Regenerating from derivations/ reproduces the committed files byte for byte."""
+    r = run("derive", "--check")
+    assert r.exit_code == 0, r.output
+
+
+def test_stale_generated_code_is_detected(generated_dir):
+    target = generated_dir / "flapper4_middle.py"
+    target.write_text(target.read_text().replace("c1, s1 = np.cos", "c1, s1 = 1.0 * np.cos", 1))
+    r = run("derive", "--check", "--out", str(generated_dir))
+    assert r.exit_code == 1
+    assert "flapper4_middle.py" in r.output
+
+
+def test_generated_modules_carry_the_source_hash():
+    mod_hash = derive.derivations_module().source_hash()
+    for frame in get_model("flapper4").frames.values():
+        assert frame.module.SOURCE_SHA256 == mod_hash
+
+
+def test_abelian_closed_forms_match_the_block_solve():
+    """The generated closed forms and the solve on the generated blocks are two routes."""
+    rng = np.random.default_rng(7)
+    th = rng.uniform(-1.5, 1.5, (40, 2))
+    p = LinkParams(b_over_a=0.2, c=0.1, rho_s=0.7)
+    mod = get_model("flapper4").frame("middle").module
+    args = (th[:, 0], th[:, 1], *p.symbols())
+    r = reduce("flapper4", th, p, order=1)
+    loc, cpl, _ = mod.inertia_blocks(*args)
+    np.testing.assert_allclose(mod.connection(*args), cpl / loc, rtol=1e-13)
+    np.testing.assert_allclose(mod.reduced_metric(*args), r.M, rtol=1e-12)
+    np.testing.assert_allclose(mod.exterior_derivative(*args),
+                               exterior_derivative("flapper4", th, p), rtol=1e-10, atol=1e-13)
+
+
+def test_latex_document(tmp_path):
+    out = tmp_path / "derived.tex"
+    r = run("derive", "--latex", str(out))
+    assert r.exit_code == 0, r.output
+    text = out.read_text()
+    assert text.startswith("\\documentclass")
+    assert text.rstrip().endswith("\\end{document}")
+    for needle in ("Lagrangian", "flapper4, frame middle", "chain3", "A_1 =", "F = -dA",
+                   "M_{11}"):
+        assert needle in text
+
+
+def test_connection_json_matches_the_library():
+    r = run("connection", "--model", "flapper4", "--frame", "link3", "--at", "0.3,-0.2",
+            "--b-over-a", "0.2", "--json")
+    assert r.exit_code == 0, r.output
+    out = json.loads(r.output)
+    assert set(out) >= {"A", "dA", "DA", "M"}
+    p = LinkParams(b_over_a=0.2)
+    th = np.array([0.3, -0.2])
+    np.testing.assert_allclose(out["A"], reduce("flapper4", th, p, "link3").A, rtol=1e-14)
+    assert np.shape(out["A"]) == (3, 2) and np.shape(out["DA"]) == (3,)
+    r = run("connection", "--at", "0.3,-0.2", "--json")
+    out = json.loads(r.output)
+    assert np.shape(out["A"]) == (1, 2) and "DA" not in out
+
+
+def test_evaluate_json_and_errors():
+    r = run("evaluate", "--ellipse", "0.4,0.3,0.6,0.4", "--period", "2", "--json")
+    assert r.exit_code == 0, r.output
+    out = json.loads(r.output)
+    assert set(out) >= {"D", "W", "delta", "net_rotation", "admissible"}
+    t = np.arange(256) / 256
+    s = np.stack([0.4 + 0.6 * np.cos(2 * np.pi * t), 0.3 + 0.4 * np.sin(2 * np.pi * t)], -1)
+    assert out["D"] == pytest.approx(float(net_displacement("flapper4", s)), rel=1e-12)
+    assert out["delta"] == pytest.approx(out["W"] / abs(out["D"]), rel=1e-12)
+    r = CliRunner().invoke(main, ["evaluate", "--ellipse", "0.4,0.3,0.6,0"])
+    assert r.exit_code != 0 and "degenerate stroke" in r.output
+    r = CliRunner().invoke(main, ["evaluate", "--ellipse", "2,2,0.6,0.4"])
+    assert r.exit_code != 0 and "outside" in r.output
+    r = CliRunner().invoke(main, ["evaluate", "--ellipse", "2,2,0.6,0.4", "--allow-outside"])
+    assert r.exit_code == 0
+    r = CliRunner().invoke(main, ["evaluate", "--ellipse", "0,0,1,1", "--rho-f", "-1"])
+    assert r.exit_code != 0 and "rho_f" in r.output and "-1" in r.output
+    r = CliRunner().invoke(main, ["evaluate", "--ellipse", "0,0,1"])
+    assert r.exit_code != 0 and "'0,0,1'" in r.output
+    r = CliRunner().invoke(main, ["evaluate", "--model", "fish", "--ellipse", "0,0,1,1"])
+    assert r.exit_code != 0 and "fish" in r.output
+
+
+def test_evaluate_reads_a_stroke_file(tmp_path):
+    from geoflap.stroke import Stroke
+
+    s = Stroke.ellipse([0.2, -0.4], [0.5, 0.3], tilt=0.4, n=128, period=1.5)
+    path = s.save(tmp_path / "stroke.json")
+    out = json.loads(run("evaluate", "--stroke", str(path), "--json").output)
+    ref = json.loads(run("evaluate", "--ellipse", "0.2,-0.4,0.5,0.3,0.4", "--samples", "128",
+                         "--period", "1.5", "--json").output)
+    for key in ("D", "W", "delta"):
+        assert out[key] == pytest.approx(ref[key], rel=1e-12)
+
+
+@pytest.mark.parametrize("model", ["flapper4", "chain3"])
+def test_curvature_map_png(tmp_path, model):
+    out = tmp_path / "F.png"
+    r = run("curvature", "--model", model, "--grid", "81", "--out", str(out))
+    assert r.exit_code == 0, r.output
+    img = imread(out)
+    assert img.shape[0] > 300 and img.shape[1] > 300
+    assert img[..., :3].std() > 0.05  # not blank
+    assert out.with_suffix(".pdf").exists()
+    # red (F > 0) and blue (F < 0) both appear: the map is of a sign-changing field
+    rgb = img[..., :3]
+    assert np.any((rgb[..., 0] > 0.6) & (rgb[..., 2] < 0.4))
+    assert np.any((rgb[..., 2] > 0.6) & (rgb[..., 0] < 0.4))
+
+
+def test_curvature_bad_options():
+    r = CliRunner().invoke(main, ["curvature", "--row", "z", "--out", "/tmp/x.png"])
+    assert r.exit_code != 0 and "'z'" in r.output
+    r = CliRunner().invoke(main, ["curvature", "--polygon", "hexagon", "--out", "/tmp/x.png"])
+    assert r.exit_code != 0 and "hexagon" in r.output
