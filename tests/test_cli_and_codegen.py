@@ -33,12 +33,14 @@ def generated_dir(tmp_path_factory):
     return out
 
 
+@pytest.mark.slow
 def test_committed_generated_code_is_fresh():
     """Regenerating from derivations/ reproduces the committed files byte for byte."""
     r = run("derive", "--check")
     assert r.exit_code == 0, r.output
 
 
+@pytest.mark.slow
 def test_stale_generated_code_is_detected(generated_dir):
     target = generated_dir / "flapper4_middle.py"
     target.write_text(target.read_text().replace("c1, s1 = np.cos", "c1, s1 = 1.0 * np.cos", 1))
