@@ -17,15 +17,10 @@ from __future__ import annotations
 
 import numpy as np
 
-from geoflap.models import Frame, Model, get_model
+from geoflap.models import Frame, Model, get_model, resolve_frame
 from geoflap.params import PAPER, LinkParams
 from geoflap.reduction import as_shapes, reduce
 from geoflap.se2 import bracket
-
-
-def _frame(model: str | Model, frame: str | Frame | None) -> tuple[Model, Frame]:
-    m = get_model(model)
-    return m, frame if isinstance(frame, Frame) else m.frame(frame)
 
 
 def connection(
@@ -39,7 +34,7 @@ def connection(
     Abelian frames use the generated closed form ``A = I_cpl / I_loc``; SE(2) frames solve
     ``I_loc A = I_cpl``.
     """
-    _, fr = _frame(model, frame)
+    _, fr = resolve_frame(model, frame)
     if fr.abelian:
         th = as_shapes(theta)
         return fr.module.connection(th[..., 0], th[..., 1], *params.symbols())
@@ -64,7 +59,7 @@ def total_curvature(
     frame: str | Frame | None = None,
 ) -> np.ndarray:
     """``DA = dA - [A_1, A_2]``, shape ``(..., k)`` (equal to ``dA`` in abelian frames)."""
-    _, fr = _frame(model, frame)
+    _, fr = resolve_frame(model, frame)
     r = reduce(model, theta, params, fr, order=1)
     dA = r.dA[..., 0, :, 1] - r.dA[..., 1, :, 0]
     if fr.abelian:

@@ -27,7 +27,7 @@ import numpy as np
 
 from geoflap import fourier, se2
 from geoflap.connection import connection, curvature, exterior_derivative
-from geoflap.models import Frame, Model, get_model
+from geoflap.models import Frame, Model, get_model, resolve_frame
 from geoflap.params import PAPER, LinkParams
 from geoflap.reduction import as_shapes, reduce
 
@@ -66,11 +66,6 @@ def periodic_samples(samples: np.ndarray, name: str = "samples") -> np.ndarray:
     return arr
 
 
-def _frame(model: str | Model, frame: str | Frame | None) -> tuple[Model, Frame]:
-    m = get_model(model)
-    return m, frame if isinstance(frame, Frame) else m.frame(frame)
-
-
 def displacement_line(
     model: str | Model,
     samples: np.ndarray,
@@ -78,7 +73,7 @@ def displacement_line(
     frame: str | Frame | None = None,
 ) -> np.ndarray:
     """(a) ``-closed integral of A(theta) . dtheta``, shape (..., k)."""
-    m, fr = _frame(model, frame)
+    m, fr = resolve_frame(model, frame)
     th = periodic_samples(samples)
     A = connection(m, th, params, fr)
     thdot = fourier.spectral_derivative(th)
@@ -130,7 +125,7 @@ def displacement_area(
     interpolant of the samples (the same smooth loop (a) integrates along); ``order``
     Gauss points integrate ``F`` across from ``theta1 = c``, the loop's mean ``theta1``.
     """
-    m, fr = _frame(model, frame)
+    m, fr = resolve_frame(model, frame)
     th = periodic_samples(samples)
     ref = th[..., 0].mean(axis=-1)
     G = _antiderivative(m, fr, params, th, ref, order, bracket)
@@ -147,7 +142,7 @@ def displacement_polygon(
     bracket: bool = True,
 ) -> np.ndarray:
     """(b) for a closed polygon with vertices (..., V, 2) (any winding, self-crossing allowed)."""
-    m, fr = _frame(model, frame)
+    m, fr = resolve_frame(model, frame)
     v = as_shapes(vertices, "vertices")
     if v.ndim < 2 or v.shape[-2] < 3:
         raise ValueError(f"a polygon needs at least 3 vertices, got shape {v.shape}")
@@ -197,7 +192,7 @@ def holonomy(
     ``X`` at the two Gauss points of each step, ``theta`` and ``thetadot`` from the loop's
     trigonometric interpolant. Default ``steps = max(4 N, 512)``.
     """
-    m, fr = _frame(model, frame)
+    m, fr = resolve_frame(model, frame)
     th = periodic_samples(samples)
     n = th.shape[-2]
     steps = max(4 * n, 512) if steps is None else int(steps)

@@ -94,6 +94,12 @@ def _build(name: str) -> Model:
 MODELS: dict[str, Model] = {name: _build(name) for name in _DESCRIPTIONS}
 
 
+def resolve_frame(model: str | Model, frame: str | Frame | None = None) -> tuple[Model, Frame]:
+    """The model and its frame (by name, default when ``None``; a :class:`Frame` passes)."""
+    m = get_model(model)
+    return m, frame if isinstance(frame, Frame) else m.frame(frame)
+
+
 def get_model(model: str | Model) -> Model:
     """Look a model up by name (a :class:`Model` passes through)."""
     if isinstance(model, Model):

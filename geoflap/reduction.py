@@ -25,7 +25,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from geoflap.models import Frame, Model, get_model
+from geoflap.models import Frame, Model, resolve_frame
 from geoflap.params import PAPER, LinkParams
 
 
@@ -85,8 +85,7 @@ def reduce(
     order: int = 0,
 ) -> Reduced:
     """Evaluate ``A``, ``M`` and their derivatives up to ``order`` (0, 1 or 2) at ``theta``."""
-    m = get_model(model)
-    fr = frame if isinstance(frame, Frame) else m.frame(frame)
+    m, fr = resolve_frame(model, frame)
     th = as_shapes(theta)
     if order not in (0, 1, 2):
         raise ValueError(f"order must be 0, 1 or 2, got {order!r}")
