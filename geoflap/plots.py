@@ -62,10 +62,12 @@ def curvature_map(
     if ax is None:
         _, ax = plt.subplots(figsize=(5.6, 4.8), constrained_layout=True)
     vmax = float(np.abs(F[inside]).max())
-    mesh = ax.pcolormesh(t1, t2, F, cmap="RdBu_r", vmin=-vmax, vmax=vmax, shading="auto")
+    mesh = ax.pcolormesh(t1, t2, F, cmap="RdBu_r", vmin=-vmax, vmax=vmax, shading="auto",
+                         rasterized=True)
     ax.contour(t1, t2, F, levels=[0.0], colors="k", linewidths=0.6)
     shade = np.where(inside, np.nan, 1.0)
-    ax.pcolormesh(t1, t2, shade, cmap="Greys", vmin=0, vmax=1.6, alpha=0.75, shading="auto")
+    ax.pcolormesh(t1, t2, shade, cmap="Greys", vmin=0, vmax=1.6, alpha=0.75, shading="auto",
+                  rasterized=True)
     verts = np.vstack([poly.vertices, poly.vertices[:1]])
     ax.plot(verts[:, 0], verts[:, 1], "k-", lw=1.0)
     cb = ax.figure.colorbar(mesh, ax=ax)
