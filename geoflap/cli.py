@@ -224,3 +224,7 @@ def evaluate(model, params, ellipse, stroke, period, samples, polygon, allow_out
     for key, label in rows:
         click.echo(f"  {key:<13} {out[key]:>16.10g}   {label}")
     click.echo(f"  {'admissible':<13} {str(out['admissible']):>16}   inside {poly!r}")
+
+
+# Job commands live in their own modules and register themselves on ``main``.
+# (one import per module, below this line)

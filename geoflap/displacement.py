@@ -218,6 +218,51 @@ def holonomy(
     return Holonomy(g, points, steps)
 
 
+@dataclass(frozen=True)
+class BodyPath:
+    """The body frame's pose ``g(t_k)`` (..., N+1, 3) at the sample times ``t_k = k T/N``,
+    ``k = 0..N`` (``g(t_0) = e``, ``g(t_N)`` the net motion), and the path of each named point
+    (..., N+1, 2) in the initial body frame."""
+
+    g: np.ndarray
+    points: dict[str, np.ndarray]
+
+
+def body_path(
+    model: str | Model,
+    samples: np.ndarray,
+    params: LinkParams = PAPER,
+    frame: str | Frame | None = None,
+    substeps: int = 4,
+) -> BodyPath:
+    """Lab-frame motion during one stroke: the Magnus integration of :func:`holonomy` with
+    ``substeps`` steps per sample interval, recorded at every sample time."""
+    m, fr = resolve_frame(model, frame)
+    th = periodic_samples(samples)
+    n = th.shape[-2]
+    steps = n * int(substeps)
+    h = 1.0 / steps
+    c = np.array([0.5 - np.sqrt(3) / 6, 0.5 + np.sqrt(3) / 6])
+    times = ((np.arange(steps)[:, None] + c) * h).ravel()
+    pos, vel = fourier.interpolate(th, times, derivative=True)
+    X = _group_velocity(reduce(m, pos, params, fr).A, vel, fr.rows)
+    X = X.reshape(*th.shape[:-2], steps, 2, 3)
+    X1, X2 = X[..., 0, :], X[..., 1, :]
+    inc = se2.exp(0.5 * h * (X1 + X2) + (np.sqrt(3) / 12) * h * h * se2.bracket(X1, X2))
+    g = np.zeros(th.shape[:-2] + (n + 1, 3))
+    cur = np.zeros(th.shape[:-2] + (3,))
+    for k in range(steps):
+        cur = se2.compose(cur, inc[..., k, :])
+        if (k + 1) % substeps == 0:
+            g[..., (k + 1) // substeps, :] = cur
+    closed = np.concatenate([th, th[..., :1, :]], axis=-2)
+    points = {}
+    for name in fr.module.POINTS:
+        body = getattr(fr.module, f"point_{name}")(closed[..., 0], closed[..., 1], params.l)
+        points[name] = se2.act(g, body) - body[..., :1, :]
+    return BodyPath(g, points)
+
+
 def net_displacement(
     model: str | Model, samples: np.ndarray, params: LinkParams = PAPER
 ) -> np.ndarray:
