@@ -1,0 +1,208 @@
+"""The discretised stroke problem: costs and displacement of node shapes, with derivatives.
+
+Decision vector: the shapes ``q_k`` at ``t_k = k h``, ``h = T/N``, ``k = 0..N-1`` (periodic),
+flattened as ``x = (q_0,1, q_0,2, q_1,1, ...)`` of length ``2N``. Steps ``Delta_k = q_{k+1} -
+q_k`` and midpoints ``qbar_k = (q_k + q_{k+1})/2`` wrap around (``q_N = q_0``).
+
+* torques: the forced discrete Euler-Lagrange torques of the midpoint discrete Lagrangian
+  (:func:`geoflap.torque.discrete_torques`); ``tau_k`` depends on ``q_{k-1}, q_k, q_{k+1}``,
+  so its Jacobian is block-tridiagonal (periodic);
+* torque effort ``W = h sum_k |tau_k|^2`` with residuals ``r = sqrt(h) tau`` (Gauss-Newton);
+* energy cost ``E = sum_k Delta_k^T M(qbar_k) Delta_k / h`` with its exact gradient and a
+  Gauss-Newton Hessian ``2 R^T R``, ``R_k = L_k^T dDelta_k`` (``M = L L^T`` frozen);
+* displacement ``D`` by the midpoint rule: abelian frames ``D = -sum_k A(qbar_k) . Delta_k``;
+  SE(2) frames the forward row of ``g_N = prod_k exp(-A(qbar_k) Delta_k)``. Gradients are
+  exact for the discrete formula (in the limit, ``dD = F`` times the normal motion).
+
+All are second-order accurate in ``h``; results are re-evaluated spectrally afterwards.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from geoflap import se2
+from geoflap.displacement import _group_velocity
+from geoflap.models import Model, get_model
+from geoflap.params import PAPER, LinkParams
+from geoflap.reduction import reduce
+
+
+@dataclass(frozen=True)
+class Residuals:
+    """``r`` (2N,) with cost ``sum r^2`` and the Jacobian blocks ``dr_k/dq_{k+j}`` for
+    ``j = -1, 0, 1`` as an array (N, 3, 2, 2) (row block k, column offset j)."""
+
+    r: np.ndarray
+    blocks: np.ndarray
+
+    def dense_jacobian(self) -> np.ndarray:
+        n = self.blocks.shape[0]
+        jac = np.zeros((2 * n, 2 * n))
+        for k in range(n):
+            for j, off in enumerate((-1, 0, 1)):
+                c = (k + off) % n
+                jac[2 * k:2 * k + 2, 2 * c:2 * c + 2] += self.blocks[k, j]
+        return jac
+
+
+def _steps(q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    nxt = np.roll(q, -1, axis=0)
+    return nxt - q, 0.5 * (q + nxt)
+
+
+def torque_residuals(
+    model: str | Model, q: np.ndarray, period: float, params: LinkParams = PAPER
+) -> Residuals:
+    """Residuals ``sqrt(h) tau_k`` of the discrete torques and their exact Jacobian."""
+    n = q.shape[0]
+    h = period / n
+    delta, mid = _steps(q)
+    red = reduce(model, mid, params, order=2)
+    M, dM, ddM = red.M, red.dM, red.ddM
+    mom = np.einsum("kip,kp->ki", M, delta) / h  # P_i
+    quad = 0.25 * np.einsum("kp,kipq,kq->ki", delta, dM, delta) / h  # Q_i
+    d1 = -mom + quad
+    d2 = mom + quad
+    tau = -(np.roll(d2, 1, axis=0) + d1) / h
+    # derivatives of P and Q of each step with respect to its start a and end b
+    half_dM_delta = 0.5 * np.einsum("kjip,kp->kij", dM, delta)  # (1/2) d_j M_ip Delta_p
+    dP_db = (M + half_dM_delta) / h
+    dP_da = (-M + half_dM_delta) / h
+    dMi_delta = np.einsum("kipq,kq->kip", dM, delta)  # (d_i M Delta)_p
+    ddM_term = 0.5 * np.einsum("kp,kjipq,kq->kij", delta, ddM, delta)
+    dQ_db = (2.0 * dMi_delta + ddM_term) / (4 * h)
+    dQ_da = (-2.0 * dMi_delta + ddM_term) / (4 * h)
+    dD1_da, dD1_db = -dP_da + dQ_da, -dP_db + dQ_db
+    dD2_da, dD2_db = dP_da + dQ_da, dP_db + dQ_db
+    blocks = np.empty((n, 3, 2, 2))
+    blocks[:, 0] = -np.roll(dD2_da, 1, axis=0) / h  # d tau_k / d q_{k-1}
+    blocks[:, 1] = -(np.roll(dD2_db, 1, axis=0) + dD1_da) / h
+    blocks[:, 2] = -dD1_db / h
+    s = np.sqrt(h)
+    return Residuals((s * tau).ravel(), s * blocks)
+
+
+def energy_cost(
+    model: str | Model, q: np.ndarray, period: float, params: LinkParams = PAPER
+) -> tuple[float, np.ndarray, Residuals]:
+    """``E``, its exact gradient (2N,), and Gauss-Newton residual blocks ``L_k^T Delta_k /
+    sqrt(h)`` (cost ``sum r^2``) with the Cholesky factors frozen."""
+    n = q.shape[0]
+    h = period / n
+    delta, mid = _steps(q)
+    red = reduce(model, mid, params, order=1)
+    M, dM = red.M, red.dM
+    Md = np.einsum("kip,kp->ki", M, delta)
+    E = float(np.einsum("ki,ki->", delta, Md)) / h
+    quad = 0.5 * np.einsum("kp,kjpq,kq->kj", delta, dM, delta) / h
+    # step k contributes -2 M Delta / h + quad to q_k and +2 M Delta / h + quad to q_{k+1}
+    grad = (-2.0 * Md / h + quad) + np.roll(2.0 * Md / h + quad, 1, axis=0)
+    L = np.linalg.cholesky(M)
+    Lt = np.swapaxes(L, -1, -2) / np.sqrt(h)
+    r = np.einsum("kij,kj->ki", Lt, delta).ravel()
+    blocks = np.zeros((n, 3, 2, 2))
+    blocks[:, 1] = -Lt  # residual of step k: depends on q_k (-) and q_{k+1} (+)
+    blocks[:, 2] = Lt
+    return E, grad.ravel(), Residuals(r, blocks)
+
+
+def displacement(
+    model: str | Model, q: np.ndarray, params: LinkParams = PAPER, hessian: bool = False
+) -> tuple[float, np.ndarray] | tuple[float, np.ndarray, np.ndarray | None]:
+    """Discrete ``D`` along the model's forward direction and its exact gradient (2N,).
+
+    With ``hessian=True`` also the exact Hessian (2N, 2N) for abelian frames (``None`` for
+    SE(2) frames, whose optimiser model then omits the curvature of ``D``).
+    """
+    m = get_model(model)
+    fr, row = m.forward_frame()
+    delta, mid = _steps(q)
+    red = reduce(m, mid, params, fr, order=2 if hessian else 1)
+    if not fr.abelian:
+        D, grad = _holonomy_displacement(red.A, red.dA, delta, fr.rows, row)
+        return (D, grad, None) if hessian else (D, grad)
+    A, dA = red.A[:, row, :], red.dA[:, :, row, :]  # (N, 2), (N, 2(j), 2(i))
+    D = -float(np.einsum("ki,ki->", A, delta))
+    half = 0.5 * np.einsum("kji,ki->kj", dA, delta)
+    # d/dq_k of -A(qbar_k).Delta_k - A(qbar_{k-1}).Delta_{k-1}
+    grad = -(half - A) - np.roll(half + A, 1, axis=0)
+    if not hessian:
+        return D, grad.ravel()
+    n = q.shape[0]
+    dd = -0.25 * np.einsum("kjli,ki->kjl", red.ddA[:, :, :, row, :], delta)
+    sym = 0.5 * (dA + np.swapaxes(dA, 1, 2))  # (1/2)(d_j A_l + d_l A_j)
+    skew = 0.5 * (dA - np.swapaxes(dA, 1, 2))  # (1/2)(d_j A_l - d_l A_j)
+    blocks = {(0, 0): dd + sym, (0, 1): dd - skew, (1, 0): dd + skew, (1, 1): dd - sym}
+    hess = np.zeros((2 * n, 2 * n))
+    for k in range(n):
+        idx = (2 * k, 2 * ((k + 1) % n))
+        for (ea, eb), blk in blocks.items():
+            i, j = idx[ea], idx[eb]
+            hess[i:i + 2, j:j + 2] += blk[k]
+    return D, grad.ravel(), hess
+
+
+def _holonomy_displacement(A, dA, delta, rows, row):
+    """Forward row of ``prod_k exp(xi_k)``, ``xi_k = -A(qbar_k) Delta_k``, and its gradient
+    by prefix/suffix products and complex-step derivatives of ``exp``."""
+    n = delta.shape[0]
+    xi = _group_velocity(A, delta, rows)  # (N, 3)
+    # d xi_k / d a and d b (a = q_k, b = q_{k+1}): -1/2 dA_j Delta + (-/+) A column j
+    dxi_dq = np.zeros((n, 2, 3, 2))  # (step, which end, xi component, shape coordinate)
+    for end, sign in ((0, 1.0), (1, -1.0)):
+        for j in range(2):
+            dA_delta = np.einsum("kri,ki->kr", dA[:, j], delta)
+            d = -0.5 * dA_delta + sign * A[:, :, j]
+            dxi_dq[:, end, :, j] = _group_velocity(-d[:, :, None], np.ones((n, 1)), rows)
+    mats = _matrix(se2.exp(xi))
+    # d exp(xi)/d xi_c by complex step, as matrices (N, 3, 3, 3)
+    dmat = np.empty((n, 3, 3, 3))
+    for c in range(3):
+        e = np.zeros(3, dtype=complex)
+        e[c] = 1e-30j
+        dmat[:, c] = _matrix(_exp_complex(xi + e)).imag / 1e-30
+    prefix = np.empty((n + 1, 3, 3))
+    prefix[0] = np.eye(3)
+    for k in range(n):
+        prefix[k + 1] = prefix[k] @ mats[k]
+    suffix = np.empty((n + 1, 3, 3))
+    suffix[n] = np.eye(3)
+    for k in range(n - 1, -1, -1):
+        suffix[k] = mats[k] @ suffix[k + 1]
+    g = prefix[n]
+    comp = ("x", "y", "beta").index(rows[row])
+    if comp == 2:
+        raise ValueError("the forward direction must be a translation row (x or y)")
+    D = float(g[comp, 2])
+    # dg/dxi_k,c = prefix[k] dmat[k, c] suffix[k+1]; we need entry (comp, 2)
+    dg = np.einsum("ka,kcab,kb->kc", prefix[:-1, comp, :], dmat, suffix[1:, :, 2])
+    grad = np.einsum("kc,kcj->kj", dg, dxi_dq[:, 0]) + np.roll(
+        np.einsum("kc,kcj->kj", dg, dxi_dq[:, 1]), 1, axis=0)
+    return D, grad.ravel()
+
+
+def _exp_complex(X: np.ndarray) -> np.ndarray:
+    """SE(2) exponential accepting complex input (for complex-step derivatives)."""
+    w = X[..., 2]
+    small = np.abs(w) < 1e-6
+    ws = np.where(small, 1.0, w)
+    s = np.where(small, 1 - w * w / 6, np.sin(ws) / ws)
+    c = np.where(small, w / 2 - w**3 / 24, (1 - np.cos(ws)) / ws)
+    out = np.empty(X.shape, dtype=complex)
+    out[..., 0] = s * X[..., 0] - c * X[..., 1]
+    out[..., 1] = c * X[..., 0] + s * X[..., 1]
+    out[..., 2] = w
+    return out
+
+
+def _matrix(g: np.ndarray) -> np.ndarray:
+    """Homogeneous 3x3 matrices of poses (x, y, beta) (real or complex)."""
+    out = np.zeros(g.shape[:-1] + (3, 3), dtype=g.dtype)
+    cb, sb = np.cos(g[..., 2]), np.sin(g[..., 2])
+    out[..., 0, 0], out[..., 0, 1], out[..., 0, 2] = cb, -sb, g[..., 0]
+    out[..., 1, 0], out[..., 1, 1], out[..., 1, 2] = sb, cb, g[..., 1]
+    out[..., 2, 2] = 1.0
+    return out

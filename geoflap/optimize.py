@@ -1,0 +1,436 @@
+"""Optimal strokes by sequential convex programming (SCP) with OSQP.
+
+Decision vector ``x = (q_0, ..., q_{N-1})`` (2N,), the shapes at ``N`` uniform time nodes of one
+period (periodic). Nodes rather than Fourier coefficients because the admissible polygon
+``G q <= h`` is then an exact linear constraint *at every node*, and the variational torques
+couple only neighbouring nodes, so every QP is sparse (banded) and its sparsity never changes.
+
+Objectives (``C`` is the cost: torque effort ``W`` or energy ``E``; ``D`` the displacement):
+
+* ``paper``     ``C / |D|`` at period ``T`` (Ross's ``delta``; ill-posed here, see
+  :mod:`geoflap.smallstroke`),
+* ``speed``     effort per distance at mean speed ``U`` with ``T = D/U``: ``W = W_1 / T^3`` so
+  ``W/D = U^3 W_1 / D^4`` (``E/D = U E_1 / D^2``), ``W_1, E_1`` at period 1; the optimal loop
+  is independent of ``U``,
+* ``distance``  least ``C`` at period ``T`` with ``D = D0``.
+
+All ratios are ``C / (s D)^p`` (``s`` the stroke direction, ``p = 1, 4`` or ``2``). Each SCP
+iteration solves
+
+    min_d  1/2 d^T H d + (grad C - lam p (sD)^{p-1} s grad D)^T d      (lam = C/(sD)^p)
+    s.t.   G (q_k + d_k) <= h  (every node),  |d|_inf <= rho,  s(D + grad D . d) >= sD/2
+
+(for ``distance`` the last row is the equality ``D + grad D . d = D0``), with the Gauss-Newton
+Hessian ``H = 2 J^T J`` of the cost's residuals: the Dinkelbach linearisation of the ratio.
+Steps are accepted on the true objective (ratio, or ``C + sigma |D - D0|``) with a standard
+trust-region ratio test. One OSQP problem is set up per run and updated in place (fixed
+sparsity, warm start).
+"""
+
+from __future__ import annotations
+
+import enum
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+import osqp
+import scipy.sparse as sparse
+
+from geoflap import discrete
+from geoflap.admissible import Polygon, diamond
+from geoflap.efficiency import evaluate
+from geoflap.models import get_model
+from geoflap.params import PAPER, LinkParams
+from geoflap.stroke import Stroke
+
+OBJECTIVES = ("paper", "speed", "distance")
+COSTS = ("torque", "energy")
+
+
+class Status(enum.Enum):
+    """Outcome of an optimisation; the value is a readable message."""
+
+    CONVERGED = "converged"
+    DEGENERATE = "degenerate: the stroke shrinks to a point"
+    TRUST_REGION_COLLAPSED = "trust region collapsed"
+    ITERATION_LIMIT = "iteration limit reached"
+    SOLVER_FAILURE = "QP solver failure"
+
+
+@dataclass(frozen=True)
+class Problem:
+    """An optimal-stroke problem: model, parameters, objective, cost and constraints."""
+
+    model: str = "flapper4"
+    params: LinkParams = PAPER
+    objective: str = "speed"
+    cost: str = "torque"
+    period: float = 1.0
+    speed: float = 1.0
+    distance: float | None = None
+    polygon: Polygon = field(default_factory=diamond)
+
+    def __post_init__(self) -> None:
+        get_model(self.model)
+        if self.objective not in OBJECTIVES:
+            raise ValueError(f"objective must be one of {OBJECTIVES}, got {self.objective!r}")
+        if self.cost not in COSTS:
+            raise ValueError(f"cost must be one of {COSTS}, got {self.cost!r}")
+        for name in ("period", "speed"):
+            v = getattr(self, name)
+            if not np.isfinite(v) or v <= 0:
+                raise ValueError(f"{name} must be finite and > 0, got {v!r}")
+        if self.objective == "distance":
+            if self.distance is None or not np.isfinite(self.distance) or self.distance == 0:
+                raise ValueError(
+                    f"the distance objective needs a finite non-zero distance D0 "
+                    f"(--distance), got {self.distance!r}"
+                )
+
+    @property
+    def power(self) -> int:
+        """``p`` of the ratio ``C / D^p`` (0 for the distance objective)."""
+        if self.objective == "paper":
+            return 1
+        if self.objective == "speed":
+            return 4 if self.cost == "torque" else 2
+        return 0
+
+    @property
+    def cost_period(self) -> float:
+        """The period at which ``C`` is computed (1 for ``speed``: ``C_1``)."""
+        return 1.0 if self.objective == "speed" else self.period
+
+    def prefactor(self) -> float:
+        """``U^3`` (torque) or ``U`` (energy) for ``speed``; 1 otherwise."""
+        if self.objective != "speed":
+            return 1.0
+        return self.speed**3 if self.cost == "torque" else self.speed
+
+    def value(self, C: float, D: float) -> float:
+        """The objective from the cost (at :attr:`cost_period`) and the displacement."""
+        if self.objective == "distance":
+            return C
+        return self.prefactor() * C / abs(D) ** self.power
+
+
+@dataclass(frozen=True)
+class OptimizeResult:
+    """Outcome of :func:`optimize_stroke`.
+
+    ``value``: the objective re-evaluated spectrally on the final stroke (the continuous
+    problem); ``discrete_value``: the discretised objective the SCP minimised; ``W, D,
+    delta``: spectral re-evaluation at the problem's period (for ``speed``: at ``T = D/U``);
+    ``history``: accepted discrete objective values; ``residual``: first-order (KKT)
+    residual of the discrete problem at the end, relative to the gradient scale;
+    ``theta_star``: where a degenerate stroke shrinks to.
+    """
+
+    stroke: Stroke
+    status: Status
+    value: float
+    discrete_value: float
+    W: float
+    D: float
+    delta: float
+    E: float
+    history: tuple[float, ...]
+    residual: float
+    iterations: int
+    qp_status: str
+    theta_star: tuple[float, float] | None
+    seconds: float
+    message: str = ""
+
+
+def _pattern(n: int, offsets: int) -> sparse.csc_matrix:
+    """Upper-triangular mask of 2x2 blocks within ``offsets`` (periodically) of the diagonal."""
+    rows, cols = [], []
+    for k in range(n):
+        for off in range(-offsets, offsets + 1):
+            c = (k + off) % n
+            for a in range(2):
+                for b in range(2):
+                    i, j = 2 * k + a, 2 * c + b
+                    if i <= j:
+                        rows.append(i)
+                        cols.append(j)
+    m = sparse.coo_matrix((np.ones(len(rows)), (rows, cols)), shape=(2 * n, 2 * n)).tocsc()
+    m.sum_duplicates()
+    m.data[:] = 1.0
+    m.sort_indices()
+    return m
+
+
+class _QP:
+    """One OSQP problem reused across SCP iterations (fixed sparsity, warm-started).
+
+    Rows of ``A``: the trust-region box (identity, 2N), the polygon at every node
+    (block-diagonal ``G``), and optionally one dense row (``grad D``).
+    """
+
+    def __init__(self, n: int, G: np.ndarray, with_row: bool):
+        # the model Hessian is projected onto the PSD cone, which fills it in: the pattern is
+        # the full upper triangle (fixed for the whole run)
+        self.pattern = _pattern(n, n)
+        self.p_rows = self.pattern.indices
+        self.p_cols = np.repeat(np.arange(2 * n), np.diff(self.pattern.indptr))
+        parts = [sparse.identity(2 * n), sparse.block_diag([sparse.csr_matrix(G)] * n)]
+        if with_row:
+            parts.append(sparse.csr_matrix(np.ones((1, 2 * n))))
+        self.A = sparse.vstack(parts).tocsc()
+        self.A.sort_indices()
+        self.with_row = with_row
+        if with_row:
+            last = self.A.shape[0] - 1
+            self.row_slots = np.nonzero(self.A.indices == last)[0]  # one per column, in order
+        self.solver: osqp.OSQP | None = None
+
+    def solve(self, H: np.ndarray, c: np.ndarray, lower: np.ndarray, upper: np.ndarray,
+              row: np.ndarray | None = None):
+        px = H[self.p_rows, self.p_cols]
+        if self.with_row:
+            self.A.data[self.row_slots] = row
+        if self.solver is None:
+            P = sparse.csc_matrix((px, self.pattern.indices, self.pattern.indptr),
+                                  shape=self.pattern.shape)
+            self.solver = osqp.OSQP()
+            self.solver.setup(P, c, self.A, lower, upper, verbose=False, eps_abs=1e-8,
+                              eps_rel=1e-8, max_iter=40000, polish=True, warm_start=True,
+                              adaptive_rho=True)
+        else:
+            kw = {"Px": px, "q": c, "l": lower, "u": upper}
+            if self.with_row:
+                kw["Ax"] = self.A.data
+            self.solver.update(**kw)
+        return self.solver.solve()
+
+
+@dataclass
+class _Eval:
+    """Discrete cost, displacement and their derivatives at one iterate."""
+
+    C: float
+    grad_C: np.ndarray
+    H: np.ndarray
+    D: float
+    grad_D: np.ndarray
+    hess_D: np.ndarray | None
+
+
+def _cost(problem: Problem, q: np.ndarray) -> tuple[float, np.ndarray, np.ndarray]:
+    """Discrete cost, its exact gradient and its Gauss-Newton Hessian ``2 J^T J``."""
+    T = problem.cost_period
+    if problem.cost == "torque":
+        res = discrete.torque_residuals(problem.model, q, T, problem.params)
+        J = res.dense_jacobian()
+        return float(res.r @ res.r), 2.0 * J.T @ res.r, 2.0 * J.T @ J
+    C, grad, res = discrete.energy_cost(problem.model, q, T, problem.params)
+    J = res.dense_jacobian()
+    return C, grad, 2.0 * J.T @ J
+
+
+def _colours(n: int, reach: int = 2) -> list[np.ndarray]:
+    """Node colour classes whose members are more than ``2 reach`` apart on the cycle, so a
+    gradient component (which depends on nodes within ``reach``) sees at most one of them."""
+    colour = -np.ones(n, dtype=int)
+    for k in range(n):
+        near = {colour[(k + d) % n] for d in range(-2 * reach, 2 * reach + 1) if d}
+        colour[k] = min(c for c in range(n) if c not in near)
+    return [np.nonzero(colour == c)[0] for c in range(colour.max() + 1)]
+
+
+def _cost_hessian(problem: Problem, q: np.ndarray, grad: np.ndarray) -> np.ndarray:
+    """Exact Hessian of the discrete cost by central differences of its exact gradient, two
+    gradient evaluations per colour class and coordinate (banded, Curtis-Powell-Reid)."""
+    n = q.shape[0]
+    hess = np.zeros((2 * n, 2 * n))
+    eps = 1e-6 * max(1.0, float(np.abs(q).max()))
+    for nodes in _colours(n):
+        for a in range(2):
+            dq = np.zeros_like(q)
+            dq[nodes, a] = eps
+            diff = (_cost(problem, q + dq)[1] - _cost(problem, q - dq)[1]) / (2 * eps)
+            for k in nodes:
+                rows = np.concatenate([2 * ((k + d) % n) + np.arange(2) for d in range(-2, 3)])
+                hess[rows, 2 * k + a] = diff[rows]
+    return 0.5 * (hess + hess.T)
+
+
+def _evaluate(problem: Problem, q: np.ndarray, exact_hessian: bool = True) -> _Eval:
+    C, grad, H = _cost(problem, q)
+    if exact_hessian:
+        H = _cost_hessian(problem, q, grad)
+    D, grad_D, hess_D = discrete.displacement(problem.model, q, problem.params, hessian=True)
+    return _Eval(C, grad, H, D, grad_D, hess_D)
+
+
+def _convexify(H: np.ndarray) -> np.ndarray:
+    """Projection of the symmetric model Hessian onto the PSD cone (negative eigenvalues set
+    to zero; the trust region bounds the step along them). A uniform shift would keep the
+    banded sparsity but swamps the true curvature and makes SCP converge only linearly."""
+    lam, vec = np.linalg.eigh(0.5 * (H + H.T))
+    if lam[0] >= 0:
+        return H
+    floor = 1e-12 * max(abs(lam[-1]), 1e-300)
+    return (vec * np.maximum(lam, floor)) @ vec.T
+
+
+def _merit(problem: Problem, ev: _Eval, sign: float, sigma: float) -> float:
+    if problem.objective == "distance":
+        return ev.C + sigma * abs(ev.D - problem.distance)
+    if sign * ev.D <= 0:
+        return np.inf
+    return problem.prefactor() * ev.C / (sign * ev.D) ** problem.power
+
+
+def optimize_stroke(
+    problem: Problem,
+    initial: Stroke | np.ndarray,
+    nodes: int | None = None,
+    max_iter: int = 200,
+    tol: float = 1e-9,
+    trust_radius: float = 0.2,
+    min_size: float = 1e-3,
+) -> OptimizeResult:
+    """Optimise a stroke from ``initial`` (a :class:`Stroke` or samples (N, 2)) by SCP.
+
+    ``nodes``: number of time nodes (default: the initial stroke's samples, resampled).
+    Stops with :class:`Status` ``CONVERGED`` when the predicted decrease falls below ``tol``
+    (relative), ``DEGENERATE`` when the loop's size falls below ``min_size`` rad (it is
+    shrinking to a point), ``TRUST_REGION_COLLAPSED``, ``ITERATION_LIMIT`` or
+    ``SOLVER_FAILURE`` (with OSQP's status text).
+    """
+    t_start = time.perf_counter()
+    stroke = initial if isinstance(initial, Stroke) else Stroke.from_samples(initial)
+    if nodes is not None:
+        if int(nodes) < 8:
+            raise ValueError(f"nodes must be an integer >= 8, got {nodes!r}")
+        stroke = stroke.resampled(int(nodes))
+    q = np.array(stroke.samples, dtype=float)
+    n = q.shape[0]
+    poly = problem.polygon
+    G, h = poly.inequalities()
+    bad = poly.violation(q)
+    if np.any(bad > 1e-12):
+        k = int(np.argmax(bad))
+        raise ValueError(
+            f"the initial stroke leaves the admissible polygon: sample {k} at "
+            f"{tuple(np.round(q[k], 6))} is {bad[k]:.3g} rad outside; start inside it"
+        )
+    ev = _evaluate(problem, q)
+    if abs(ev.D) <= 1e-14:
+        raise ValueError("the initial stroke has zero displacement (D = 0): a reciprocal or "
+                         "zero-area loop cannot be optimised; give it some enclosed area")
+    sign = 1.0 if (problem.objective != "distance" and ev.D > 0) or (
+        problem.objective == "distance" and problem.distance > 0) else -1.0
+    sigma = 10.0 * max(1.0, ev.C / max(abs(ev.D), 1e-12))
+    qp = _QP(n, G, with_row=True)
+    rho = float(trust_radius)
+    merit = _merit(problem, ev, sign, sigma)
+    history = [merit]
+    status, qp_status, residual = Status.ITERATION_LIMIT, "", np.nan
+    it = failures = 0
+    y_D = 0.0
+    for it in range(1, max_iter + 1):  # noqa: B007 (reported as the iteration count)
+        scale = max(abs(merit), 1e-300) if problem.objective != "distance" else max(ev.C, 1e-300)
+        if problem.objective == "distance":
+            c = ev.grad_C
+            # Lagrangian Hessian of C + y D (y: the displacement row's multiplier)
+            H = ev.H if ev.hess_D is None else ev.H + y_D * ev.hess_D
+            H = _convexify(H)
+            row = ev.grad_D
+            # move towards D0 only as far as the trust region can reach (composite step)
+            reach = 0.5 * rho * float(np.sum(np.abs(ev.grad_D)))
+            lo_row = up_row = float(np.clip(problem.distance - ev.D, -reach, reach))
+        else:
+            p, sd = problem.power, sign * ev.D
+            pref = problem.prefactor()
+            # Dinkelbach linearisation of C/(sD)^p, expressed in units of the ratio
+            c = pref * (ev.grad_C - ev.C * p / sd * sign * ev.grad_D) / sd**p
+            # Hessian of the ratio at stationarity: (H_C - (pC/sD) s H_D) / (sD)^p (the
+            # dense rank-one terms cancel or are negative semidefinite and are dropped)
+            H = ev.H if ev.hess_D is None else ev.H - (p * ev.C / sd) * sign * ev.hess_D
+            H = _convexify(pref * H / sd**p)
+            row = sign * ev.grad_D
+            lo_row, up_row = -0.5 * sd, np.inf
+        box = np.full(2 * n, rho)
+        poly_up = (h[None, :] - q @ G.T).ravel()
+        lower = np.concatenate([-box, np.full(poly_up.size, -np.inf), [lo_row]])
+        upper = np.concatenate([box, poly_up, [up_row]])
+        res = qp.solve(H / scale, c / scale, lower, upper, row)
+        qp_status = str(res.info.status)
+        if res.info.status_val not in (1, 2):  # solved, solved inaccurate
+            failures += 1
+            if failures > 8:
+                status = Status.SOLVER_FAILURE
+                break
+            rho *= 0.25  # a smaller trust region is an easier, better-scaled QP
+            continue
+        failures = 0
+        d = res.x
+        predicted = -(0.5 * d @ (H @ d) + c @ d)
+        if problem.objective == "distance":
+            predicted += sigma * abs(ev.D - problem.distance)
+        q_new = q + d.reshape(n, 2)
+        ev_new = _evaluate(problem, q_new)
+        merit_new = _merit(problem, ev_new, sign, sigma)
+        actual = merit - merit_new
+        ratio = actual / predicted if predicted > 0 else -np.inf
+        step = float(np.max(np.abs(d)))
+        # first-order (KKT) residual of the discrete problem at q: c + A^T y over the polygon
+        # and displacement rows only (box multipliers vanish at a true stationary point)
+        y = res.y
+        kkt = c / scale + qp.A[2 * n:].T @ y[2 * n:]
+        residual = float(np.max(np.abs(kkt)) / max(np.max(np.abs(c / scale)), 1e-300))
+        if ratio > 0.1:
+            q, ev, merit = q_new, ev_new, merit_new
+            history.append(merit)
+            if problem.objective == "distance":
+                y_D = float(y[-1]) * scale
+                sigma = max(sigma, 2.0 * abs(y_D))
+            if ratio > 0.75 and step > 0.99 * rho:
+                rho = min(2.0 * rho, 1.0)
+        else:
+            rho *= 0.25
+        size = float(np.max(np.ptp(q, axis=0)))
+        if size < min_size:
+            status = Status.DEGENERATE
+            break
+        if predicted <= tol * abs(merit) and ratio > -np.inf:
+            status = Status.CONVERGED
+            break
+        if rho < 1e-12:
+            status = Status.TRUST_REGION_COLLAPSED
+            break
+    final = Stroke(q, problem.period if problem.objective != "speed" else 1.0)
+    return _result(problem, final, status, history, residual, it, qp_status, t_start)
+
+
+def _result(problem, final, status, history, residual, it, qp_status, t_start):
+    e = evaluate(problem.model, final.samples, final.period, problem.params, problem.polygon,
+                 rotation=False)
+    D = float(e.D)
+    C = float(e.W if problem.cost == "torque" else e.E)
+    value = problem.value(C, D)
+    if problem.objective == "speed":
+        T = abs(D) / problem.speed
+        stroke = final.with_period(T)
+        W, E = float(e.W) / T**3, float(e.E) / T
+    else:
+        stroke, W, E = final, float(e.W), float(e.E)
+    theta_star = None
+    message = status.value
+    if status is Status.DEGENERATE:
+        centre = final.samples.mean(axis=0)
+        theta_star = (float(centre[0]), float(centre[1]))
+        message = f"{status.value} at theta* = ({centre[0]:.4f}, {centre[1]:.4f})"
+    if status is Status.SOLVER_FAILURE:
+        message = f"{status.value}: OSQP status '{qp_status}'"
+    return OptimizeResult(
+        stroke=stroke, status=status, value=value, discrete_value=float(history[-1]),
+        W=W, D=D, delta=W / abs(D), E=E, history=tuple(history), residual=residual,
+        iterations=it, qp_status=qp_status, theta_star=theta_star,
+        seconds=time.perf_counter() - t_start, message=message,
+    )
