@@ -36,6 +36,7 @@ from dataclasses import dataclass, field
 import numpy as np
 import osqp
 import scipy.sparse as sparse
+from threadpoolctl import threadpool_limits
 
 from geoflap import discrete
 from geoflap.admissible import Polygon, diamond
@@ -44,6 +45,7 @@ from geoflap.models import get_model
 from geoflap.params import PAPER, LinkParams
 from geoflap.stroke import Stroke
 
+_TRACE = False
 OBJECTIVES = ("paper", "speed", "distance")
 COSTS = ("torque", "energy")
 
@@ -186,6 +188,7 @@ class _QP:
             last = self.A.shape[0] - 1
             self.row_slots = np.nonzero(self.A.indices == last)[0]  # one per column, in order
         self.solver: osqp.OSQP | None = None
+        self._polish = False
 
     def solve(self, H: np.ndarray, c: np.ndarray, lower: np.ndarray, upper: np.ndarray,
               row: np.ndarray | None = None):
@@ -197,14 +200,20 @@ class _QP:
                                   shape=self.pattern.shape)
             self.solver = osqp.OSQP()
             self.solver.setup(P, c, self.A, lower, upper, verbose=False, eps_abs=1e-8,
-                              eps_rel=1e-8, max_iter=40000, polish=True, warm_start=True,
-                              adaptive_rho=True)
+                              eps_rel=1e-8, max_iter=40000, polish=self._polish,
+                              warm_start=True, adaptive_rho=True)
         else:
             kw = {"Px": px, "q": c, "l": lower, "u": upper}
             if self.with_row:
                 kw["Ax"] = self.A.data
             self.solver.update(**kw)
         return self.solver.solve()
+
+    def polish(self, on: bool) -> None:
+        """Polishing refines an active set; without one OSQP only prints a notice."""
+        self._polish = on
+        if self.solver is not None:
+            self.solver.update_settings(polish=on)
 
 
 @dataclass
@@ -266,15 +275,28 @@ def _evaluate(problem: Problem, q: np.ndarray, exact_hessian: bool = True) -> _E
     return _Eval(C, grad, H, D, grad_D, hess_D)
 
 
-def _convexify(H: np.ndarray) -> np.ndarray:
-    """Projection of the symmetric model Hessian onto the PSD cone (negative eigenvalues set
-    to zero; the trust region bounds the step along them). A uniform shift would keep the
-    banded sparsity but swamps the true curvature and makes SCP converge only linearly."""
-    lam, vec = np.linalg.eigh(0.5 * (H + H.T))
-    if lam[0] >= 0:
+def _convexify(H: np.ndarray, normals: np.ndarray | None = None) -> np.ndarray:
+    """A positive semidefinite model Hessian that keeps the curvature that matters.
+
+    First ``H + gamma N^T N`` with ``N`` the normals of the constraints active at the last
+    QP: this leaves the reduced Hessian on their tangent space unchanged and, when that is
+    positive definite, is PSD for ``gamma`` large enough (Finsler's lemma). Failing that,
+    the projection onto the PSD cone (negative eigenvalues set to zero).
+    """
+    H = 0.5 * (H + H.T)
+    scale = max(float(np.abs(H).max()), 1e-300)
+    if float(np.linalg.eigvalsh(H)[0]) >= -1e-12 * scale:
         return H
-    floor = 1e-12 * max(abs(lam[-1]), 1e-300)
-    return (vec * np.maximum(lam, floor)) @ vec.T
+    if normals is not None and normals.shape[0]:
+        NtN = normals.T @ normals
+        gamma = scale
+        for _ in range(8):
+            trial = H + gamma * NtN
+            if float(np.linalg.eigvalsh(trial)[0]) >= -1e-12 * scale:
+                return trial
+            gamma *= 4.0
+    lam, vec = np.linalg.eigh(H)
+    return (vec * np.maximum(lam, 1e-12 * scale)) @ vec.T
 
 
 def _merit(problem: Problem, ev: _Eval, sign: float, sigma: float) -> float:
@@ -285,7 +307,17 @@ def _merit(problem: Problem, ev: _Eval, sign: float, sigma: float) -> float:
     return problem.prefactor() * ev.C / (sign * ev.D) ** problem.power
 
 
-def optimize_stroke(
+def optimize_stroke(*args, **kwargs) -> OptimizeResult:
+    """Optimise a stroke by SCP (see :func:`_optimize_stroke` for the arguments).
+
+    BLAS runs single-threaded inside: the matrices are small (2N x 2N), where thread start-up
+    costs ten times the work.
+    """
+    with threadpool_limits(limits=1, user_api="blas"):
+        return _optimize_stroke(*args, **kwargs)
+
+
+def _optimize_stroke(
     problem: Problem,
     initial: Stroke | np.ndarray,
     nodes: int | None = None,
@@ -325,7 +357,7 @@ def optimize_stroke(
                          "zero-area loop cannot be optimised; give it some enclosed area")
     sign = 1.0 if (problem.objective != "distance" and ev.D > 0) or (
         problem.objective == "distance" and problem.distance > 0) else -1.0
-    sigma = 10.0 * max(1.0, ev.C / max(abs(ev.D), 1e-12))
+    sigma = 0.0  # l1 penalty weight of the distance merit; kept above 1.5 |y_D|
     qp = _QP(n, G, with_row=True)
     rho = float(trust_radius)
     merit = _merit(problem, ev, sign, sigma)
@@ -333,13 +365,17 @@ def optimize_stroke(
     status, qp_status, residual = Status.ITERATION_LIMIT, "", np.nan
     it = failures = 0
     y_D = 0.0
+    poly_rows = qp.A[2 * n:-1].toarray()  # polygon constraints of every node, (m N, 2N)
+    normals = poly_rows[:0]
     for it in range(1, max_iter + 1):  # noqa: B007 (reported as the iteration count)
         scale = max(abs(merit), 1e-300) if problem.objective != "distance" else max(ev.C, 1e-300)
+        box = np.full(2 * n, rho)
+        poly_up = (h[None, :] - q @ G.T).ravel()
         if problem.objective == "distance":
             c = ev.grad_C
             # Lagrangian Hessian of C + y D (y: the displacement row's multiplier)
             H = ev.H if ev.hess_D is None else ev.H + y_D * ev.hess_D
-            H = _convexify(H)
+            H = _convexify(H, normals)
             row = ev.grad_D
             # move towards D0 only as far as the trust region can reach (composite step)
             reach = 0.5 * rho * float(np.sum(np.abs(ev.grad_D)))
@@ -349,14 +385,20 @@ def optimize_stroke(
             pref = problem.prefactor()
             # Dinkelbach linearisation of C/(sD)^p, expressed in units of the ratio
             c = pref * (ev.grad_C - ev.C * p / sd * sign * ev.grad_D) / sd**p
-            # Hessian of the ratio at stationarity: (H_C - (pC/sD) s H_D) / (sD)^p (the
-            # dense rank-one terms cancel or are negative semidefinite and are dropped)
-            H = ev.H if ev.hess_D is None else ev.H - (p * ev.C / sd) * sign * ev.hess_D
-            H = _convexify(pref * H / sd**p)
+            # exact Hessian of f = pref u / v, v = (sD)^p (then projected onto the PSD cone):
+            # grad^2 f = pref [H_u/v - (g_u g_v^T + g_v g_u^T)/v^2 + 2u g_v g_v^T/v^3
+            #                  - u H_v / v^2]
+            v = sd**p
+            g_v = p * sd ** (p - 1) * sign * ev.grad_D
+            H_v = p * (p - 1) * sd ** (p - 2) * np.outer(ev.grad_D, ev.grad_D)
+            if ev.hess_D is not None:
+                H_v = H_v + p * sd ** (p - 1) * sign * ev.hess_D
+            cross = np.outer(ev.grad_C, g_v)
+            H = (ev.H / v - (cross + cross.T) / v**2 + 2 * ev.C * np.outer(g_v, g_v) / v**3
+                 - ev.C * H_v / v**2)
+            H = _convexify(pref * H, normals)
             row = sign * ev.grad_D
             lo_row, up_row = -0.5 * sd, np.inf
-        box = np.full(2 * n, rho)
-        poly_up = (h[None, :] - q @ G.T).ravel()
         lower = np.concatenate([-box, np.full(poly_up.size, -np.inf), [lo_row]])
         upper = np.concatenate([box, poly_up, [up_row]])
         res = qp.solve(H / scale, c / scale, lower, upper, row)
@@ -370,18 +412,44 @@ def optimize_stroke(
             continue
         failures = 0
         d = res.x
+        if problem.objective == "distance":
+            sigma = max(sigma, 1.5 * abs(float(res.y[-1])) * scale)
+            merit = _merit(problem, ev, sign, sigma)
         predicted = -(0.5 * d @ (H @ d) + c @ d)
         if problem.objective == "distance":
             predicted += sigma * abs(ev.D - problem.distance)
+        if problem.objective == "distance":
+            # the achieved linear change of D may be less than D0 - D (clipped target)
+            predicted -= sigma * abs(ev.D + float(row @ d) - problem.distance)
         q_new = q + d.reshape(n, 2)
         ev_new = _evaluate(problem, q_new)
         merit_new = _merit(problem, ev_new, sign, sigma)
+        if problem.objective == "distance" and merit_new > merit - 0.1 * predicted:
+            # second-order correction: restore D = D0 by a least-norm move along grad D,
+            # kept inside the polygon (Maratos effect of the curved constraint)
+            g = ev_new.grad_D
+            corr = g * (problem.distance - ev_new.D) / max(float(g @ g), 1e-300)
+            q_soc = q_new + corr.reshape(n, 2)
+            if np.all(poly.violation(q_soc) <= 1e-12):
+                ev_soc = _evaluate(problem, q_soc)
+                merit_soc = _merit(problem, ev_soc, sign, sigma)
+                if merit_soc < merit_new:
+                    q_new, ev_new, merit_new = q_soc, ev_soc, merit_soc
         actual = merit - merit_new
         ratio = actual / predicted if predicted > 0 else -np.inf
+        if _TRACE:
+            active = int(np.sum(res.y[2 * n:-1] > 1e-9))
+            print(f"{it:4d} merit {merit:.12g} pred {predicted:.2e} act {actual:.2e} "
+                  f"rho {rho:.1e} step {np.max(np.abs(d)):.1e} box {int(np.sum(np.abs(res.y[:2 * n]) > 1e-9))} "
+                  f"poly {active} qp {res.info.iter}")
         step = float(np.max(np.abs(d)))
         # first-order (KKT) residual of the discrete problem at q: c + A^T y over the polygon
         # and displacement rows only (box multipliers vanish at a true stationary point)
         y = res.y
+        # constraints active at this QP's solution: their normals convexify the next model
+        active = y[2 * n:-1] > 1e-12
+        normals = poly_rows[active]
+        qp.polish(bool(active.any()))
         kkt = c / scale + qp.A[2 * n:].T @ y[2 * n:]
         residual = float(np.max(np.abs(kkt)) / max(np.max(np.abs(c / scale)), 1e-300))
         if ratio > 0.1:
@@ -389,7 +457,6 @@ def optimize_stroke(
             history.append(merit)
             if problem.objective == "distance":
                 y_D = float(y[-1]) * scale
-                sigma = max(sigma, 2.0 * abs(y_D))
             if ratio > 0.75 and step > 0.99 * rho:
                 rho = min(2.0 * rho, 1.0)
         else:
@@ -398,6 +465,8 @@ def optimize_stroke(
         if size < min_size:
             status = Status.DEGENERATE
             break
+        if problem.objective == "distance" and ratio <= 0.1:
+            y_D = float(y[-1]) * scale  # the multiplier estimate improves even on rejection
         if predicted <= tol * abs(merit) and ratio > -np.inf:
             status = Status.CONVERGED
             break

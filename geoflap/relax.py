@@ -418,21 +418,24 @@ def _triangulate(poly: Polygon, nodes: np.ndarray, h: float, grid: int) -> Mesh:
     return Mesh(poly, nodes, tri, edges, tri_edges, boundary, h, grid)
 
 
-def refine_mesh(mesh: Mesh, field: Field, rounds: int = 4, tol: float = 0.02,
-                sub: int = 4) -> Mesh:
+def refine_mesh(mesh: Mesh, field: Field, rounds: int = 4, tol: float = 0.05,
+                metric_tol: float | None = None, sub: int = 4) -> Mesh:
     """Grade ``mesh`` where the data vary fast: up to ``rounds`` times, split (edge midpoints,
     then Delaunay again) every triangle on which ``F`` oscillates by more than ``tol`` times
-    ``max |F|`` or ``M/det M`` varies by more than the relative ``tol``. Both bounds of
-    :func:`certified_bound` lose in proportion to these oscillations."""
+    ``max |F|`` (or, with ``metric_tol``, ``M/det M`` varies by more than that relative
+    amount). The dual bound of :func:`certified_bound` loses in proportion to these
+    oscillations; the flapper's ``F`` is steep near the corners ``(0, +-pi)``."""
     rounds = _check_int(rounds, "rounds", 0)
-    if not (isinstance(tol, numbers.Real) and tol > 0):
-        raise ValueError(f"tol must be a number > 0, got {tol!r}")
+    for value, name in ((tol, "tol"), (metric_tol, "metric_tol")):
+        if value is not None and not (isinstance(value, numbers.Real) and value > 0):
+            raise ValueError(f"{name} must be a number > 0, got {value!r}")
+    metric_tol = math.inf if metric_tol is None else metric_tol
     scale = None
     for _ in range(rounds):
         b = _triangle_bounds(mesh, field, sub)
         if scale is None:
             scale = max(float(np.max(np.maximum(b.f_pos, b.f_neg))), 1e-300)
-        flag = (b.osc > tol * scale) | (b.eta > tol)
+        flag = (b.osc > tol * scale) | (b.eta > metric_tol)
         if not np.any(flag):
             break
         e = np.unique(mesh.tri_edges[flag])
@@ -820,9 +823,14 @@ class Relaxation:
 
     def __init__(self, source: str | Model | Field = "flapper4", polygon: Polygon | None = None,
                  grid: int = 49, metric: str | None = None, params: LinkParams = PAPER,
-                 solver: str = "CLARABEL", solver_options: dict | None = None) -> None:
+                 solver: str = "CLARABEL", solver_options: dict | None = None,
+                 refine: int = 0, tol: float = 0.05, mesh: Mesh | None = None) -> None:
         self.field = as_field(source, params, metric)
-        self.mesh = build_mesh(polygon, grid)
+        if mesh is None:
+            mesh = refine_mesh(build_mesh(polygon, grid), self.field, refine, tol)
+        elif not isinstance(mesh, Mesh):
+            raise ValueError(f"mesh must be a geoflap.relax.Mesh or None, got {mesh!r}")
+        self.mesh = mesh
         self.solver = _check_solver(solver)
         self.solver_options = dict(solver_options or {})
         self.ops = _operators(self.mesh, self.field)
@@ -840,11 +848,7 @@ class Relaxation:
         self._ratio = cp.Problem(cp.Maximize(self._s * disp), [cone, self._u >= 0, tv <= 1])
 
     def _run(self, problem: cp.Problem) -> tuple[Status, np.ndarray | None]:
-        try:
-            problem.solve(solver=self.solver, **self.solver_options)
-        except cp.error.SolverError:
-            return Status.FAILED, None
-        status = Status.from_cvxpy(problem.status)
+        status = _solve_quietly(problem, self.solver, self.solver_options)
         if status is Status.FAILED or self._u.value is None:
             return Status.FAILED, None
         return status, np.asarray(self._u.value, dtype=float)
@@ -1101,7 +1105,9 @@ def _triangle_bounds(mesh: Mesh, field: Field, sub: int = 4) -> _Bounds:
 
 class _Dual:
     """The RT0 calibration program ``max lambda : phi°(sigma) <= 1, div sigma >= lambda Fbar``
-    on a mesh; ``Fbar`` is a Parameter (one compile for both directions)."""
+    on a mesh (module docstring). The operators are built once; each :meth:`bound` builds and
+    solves one cone program (``Fbar`` enters as data: a vector Parameter would make cvxpy's
+    parametrised problem tensor grow like edges x triangles)."""
 
     def __init__(self, mesh: Mesh, C: np.ndarray, solver: str, options: dict) -> None:
         t = mesh.triangles.shape[0]
@@ -1109,7 +1115,9 @@ class _Dual:
         p = mesh.corners
         tri, te = mesh.triangles, mesh.tri_edges
         nxt, prv = np.roll(tri, -1, axis=1), np.roll(tri, 1, axis=1)
-        sign = np.where(nxt < prv, 1.0, -1.0)  # local outward normal = global edge normal?
+        # edge i of T runs from vertex i+1 to i+2; the global normal is the right normal of
+        # the sorted pair, so the local outward normal agrees with it when nxt < prv
+        sign = np.where(nxt < prv, 1.0, -1.0)
         area = mesh.areas
         rows = np.repeat(np.arange(t), 3)
         self.div = sp.csr_matrix(((sign / area[:, None]).ravel(), (rows, te.ravel())),
@@ -1129,41 +1137,49 @@ class _Dual:
         r_idx, c_idx = np.concatenate(r_idx), np.concatenate(c_idx)
         self.Vx = sp.csr_matrix((np.concatenate(vx), (r_idx, c_idx)), shape=(3 * t, e))
         self.Vy = sp.csr_matrix((np.concatenate(vy), (r_idx, c_idx)), shape=(3 * t, e))
-        C3 = np.repeat(C, 3, axis=0)  # (3t, 2, 2)
-        self.C3 = C3
-        X0 = sp.diags(C3[:, 0, 0]) @ self.Vx + sp.diags(C3[:, 0, 1]) @ self.Vy
-        X1 = sp.diags(C3[:, 1, 0]) @ self.Vx + sp.diags(C3[:, 1, 1]) @ self.Vy
-        self.q = cp.Variable(e, name="flux")
-        self.lam = cp.Variable(name="lambda")
-        self.fbar = cp.Parameter(t, name="Fbar")
-        cons = [cp.SOC(np.ones(3 * t), cp.vstack([X0 @ self.q, X1 @ self.q]), axis=0),
-                self.div @ self.q >= cp.multiply(self.lam, self.fbar)]
-        self.problem = cp.Problem(cp.Maximize(self.lam), cons)
+        self.C3 = np.repeat(C, 3, axis=0)  # (3t, 2, 2)
+        C3 = self.C3
+        self.X0 = (sp.diags(C3[:, 0, 0]) @ self.Vx + sp.diags(C3[:, 0, 1]) @ self.Vy).tocsr()
+        self.X1 = (sp.diags(C3[:, 1, 0]) @ self.Vx + sp.diags(C3[:, 1, 1]) @ self.Vy).tocsr()
         self.solver, self.options = solver, options
 
     def bound(self, fbar: np.ndarray) -> tuple[float, bool, Status]:
-        """Verified upper bound ``1/lambda`` on ``sup integral_E Fbar-density / Per_M(E)``."""
+        """Verified upper bound ``1/lambda`` on ``sup integral_E F / Per_M(E)`` for any ``F <=
+        fbar`` (per triangle); ``(bound, verified, solver status)``."""
         if np.max(fbar) <= 0:
             return 0.0, True, Status.OPTIMAL
-        self.fbar.value = np.where(fbar < 0, (1 - _DUAL_SLACK) * fbar, fbar)
-        try:
-            self.problem.solve(solver=self.solver, **self.options)
-        except cp.error.SolverError:
-            return math.inf, False, Status.FAILED
-        status = Status.from_cvxpy(self.problem.status)
-        if status is Status.FAILED or self.q.value is None:
+        q = cp.Variable(self.div.shape[1], name="flux")
+        lam = cp.Variable(name="lambda")
+        target = np.where(fbar < 0, (1 - _DUAL_SLACK) * fbar, fbar)
+        cons = [cp.SOC(np.ones(self.X0.shape[0]), cp.vstack([self.X0 @ q, self.X1 @ q]),
+                       axis=0),
+                self.div @ q >= lam * target]
+        problem = cp.Problem(cp.Maximize(lam), cons)
+        status = _solve_quietly(problem, self.solver, self.options)
+        if status is Status.FAILED or q.value is None:
             return math.inf, False, status
-        q = np.asarray(self.q.value, dtype=float)
-        sx, sy = self.Vx @ q, self.Vy @ q
+        qv = np.asarray(q.value, dtype=float)
+        sx, sy = self.Vx @ qv, self.Vy @ qv
         cx = self.C3[:, 0, 0] * sx + self.C3[:, 0, 1] * sy
         cy = self.C3[:, 1, 0] * sx + self.C3[:, 1, 1] * sy
         rho = max(float(np.max(np.hypot(cx, cy))), 1e-300)
-        div = (self.div @ q) / rho
+        div = (self.div @ qv) / rho  # now phi°(sigma) <= 1 holds exactly at the vertices
         pos, neg, zero = fbar > 0, fbar < 0, fbar == 0
         lam_hi = float(np.min(div[pos] / fbar[pos]))
         lam_lo = float(np.max(div[neg] / fbar[neg])) if np.any(neg) else -math.inf
         ok = lam_hi > 0 and lam_lo <= lam_hi and bool(np.all(div[zero] >= 0))
         return (1.0 / lam_hi if ok else math.inf), ok, status
+
+
+def _solve_quietly(problem: cp.Problem, solver: str, options: dict) -> Status:
+    """Solve, mapping the outcome to :class:`Status` (cvxpy's accuracy warning included)."""
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", UserWarning)
+        try:
+            problem.solve(solver=solver, **options)
+        except cp.error.SolverError:
+            return Status.FAILED
+    return Status.from_cvxpy(problem.status)
 
 
 def certified_bound(source: str | Model | Field = "flapper4", polygon: Polygon | None = None,
