@@ -45,7 +45,6 @@ from geoflap.models import get_model
 from geoflap.params import PAPER, LinkParams
 from geoflap.stroke import Stroke
 
-_TRACE = False
 OBJECTIVES = ("paper", "speed", "distance")
 COSTS = ("torque", "energy")
 
@@ -200,20 +199,20 @@ class _QP:
                                   shape=self.pattern.shape)
             self.solver = osqp.OSQP()
             self.solver.setup(P, c, self.A, lower, upper, verbose=False, eps_abs=1e-8,
-                              eps_rel=1e-8, max_iter=40000, polish=self._polish,
-                              warm_start=True, adaptive_rho=True)
+                              eps_rel=1e-8, max_iter=40000, polishing=self._polish,
+                              warm_starting=True, adaptive_rho=True)
         else:
             kw = {"Px": px, "q": c, "l": lower, "u": upper}
             if self.with_row:
                 kw["Ax"] = self.A.data
             self.solver.update(**kw)
-        return self.solver.solve()
+        return self.solver.solve(raise_error=False)  # failures become a Status
 
     def polish(self, on: bool) -> None:
         """Polishing refines an active set; without one OSQP only prints a notice."""
         self._polish = on
         if self.solver is not None:
-            self.solver.update_settings(polish=on)
+            self.solver.update_settings(polishing=on)
 
 
 @dataclass
@@ -437,11 +436,6 @@ def _optimize_stroke(
                     q_new, ev_new, merit_new = q_soc, ev_soc, merit_soc
         actual = merit - merit_new
         ratio = actual / predicted if predicted > 0 else -np.inf
-        if _TRACE:
-            active = int(np.sum(res.y[2 * n:-1] > 1e-9))
-            print(f"{it:4d} merit {merit:.12g} pred {predicted:.2e} act {actual:.2e} "
-                  f"rho {rho:.1e} step {np.max(np.abs(d)):.1e} box {int(np.sum(np.abs(res.y[:2 * n]) > 1e-9))} "
-                  f"poly {active} qp {res.info.iter}")
         step = float(np.max(np.abs(d)))
         # first-order (KKT) residual of the discrete problem at q: c + A^T y over the polygon
         # and displacement rows only (box multipliers vanish at a true stationary point)

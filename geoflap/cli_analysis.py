@@ -1,0 +1,171 @@
+"""``geoflap smallstroke`` and ``geoflap frontier``: what the paper's objective does."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import click
+import numpy as np
+
+from geoflap.cli import _fail, _polygon, main, physical_options
+
+
+@main.command()
+@physical_options
+@click.option("--cost", type=click.Choice(["torque", "energy"]), default="torque",
+              show_default=True)
+@click.option("--period", type=float, default=1.0, show_default=True)
+@click.option("--polygon", default="diamond", show_default=True, help="admissible polygon")
+@click.option("--grid", default=201, show_default=True, help="grid points per axis")
+@click.option("--collision-free", is_flag=True,
+              help="also the infimum over the exact collision-free shapes of the grid")
+@click.option("--out", type=click.Path(path_type=Path), default=Path("smallstroke.png"),
+              show_default=True, help="figure (PNG, PDF beside it)")
+@click.option("--json", "as_json", is_flag=True, help="print one JSON object")
+def smallstroke(model, params, cost, period, polygon, grid, collision_free, out,
+                as_json) -> None:
+    """Map the small-stroke limit of cost per distance; print its infimum and where."""
+    import matplotlib.pyplot as plt
+
+    from geoflap.plots import save_figure, shape_labels
+    from geoflap.smallstroke import infimum
+
+    if grid < 11:
+        _fail(f"--grid must be >= 11, got {grid}")
+    res_poly = _polygon(polygon)
+    try:
+        res = infimum(model, params, res_poly, period, cost, grid)
+    except ValueError as exc:
+        _fail(str(exc))
+    out_json = {"model": model.name, "cost": cost, "period": period,
+                "infimum": res.infimum, "at": [list(a) for a in res.at]}
+    if collision_free:
+        from geoflap.admissible import collision_free as free
+
+        pts = np.stack(np.meshgrid(res.t1, res.t2, indexing="xy"), axis=-1)
+        ok = free(model, params, pts) & np.isfinite(res.values)
+        k = np.unravel_index(np.argmin(np.where(ok, res.values, np.inf)), ok.shape)
+        out_json["collision_free_infimum"] = float(res.values[k])
+        out_json["collision_free_at"] = [float(res.t1[k[1]]), float(res.t2[k[0]])]
+    fig, ax = plt.subplots(figsize=(5.8, 4.8), constrained_layout=True)
+    finite = np.isfinite(res.values)
+    shown = np.where(finite, np.log10(np.where(finite, res.values, 1.0)), np.nan)
+    vmax = np.nanpercentile(shown, 95)
+    mesh = ax.pcolormesh(res.t1, res.t2, shown, cmap="viridis_r", vmax=vmax, shading="auto",
+                         rasterized=True)
+    cb = fig.colorbar(mesh, ax=ax)
+    sym = r"W/|D|" if cost == "torque" else r"E/|D|"
+    cb.set_label(rf"$\log_{{10}}\,\inf\ {sym}$ of vanishing strokes")
+    for a in res.at:
+        ax.plot(*a, "r*", ms=14, mec="k", label="infimum" if a == res.at[0] else None)
+    if collision_free:
+        ax.plot(*out_json["collision_free_at"], "wo", mec="k", ms=8,
+                label="infimum, collision-free")
+    verts = np.vstack([res_poly.vertices, res_poly.vertices[:1]])
+    ax.plot(verts[:, 0], verts[:, 1], "k-", lw=1.0)
+    ax.legend(loc="lower right", fontsize=9)
+    xl, yl = shape_labels(model)
+    ax.set_xlabel(xl)
+    ax.set_ylabel(yl)
+    ax.set_aspect("equal")
+    ax.set_title(f"{model.name}: small-stroke limit ({cost}, T = {period:g})", fontsize=11)
+    paths = save_figure(fig, out, pdf=True)
+    plt.close(fig)
+    if as_json:
+        click.echo(json.dumps(out_json))
+        return
+    click.echo(f"infimum of {sym} over vanishing strokes: {res.infimum:.8g}")
+    for a in res.at:
+        click.echo(f"  attained (in the limit) at theta = ({a[0]:.6f}, {a[1]:.6f})")
+    if collision_free:
+        click.echo(f"over collision-free grid shapes: {out_json['collision_free_infimum']:.8g} "
+                   f"at {tuple(round(v, 4) for v in out_json['collision_free_at'])}")
+    click.echo("wrote " + ", ".join(str(p) for p in paths))
+
+
+@main.command()
+@physical_options
+@click.option("--cost", type=click.Choice(["torque", "energy"]), default="torque",
+              show_default=True)
+@click.option("--period", type=float, default=1.0, show_default=True)
+@click.option("--polygon", default="diamond", show_default=True, help="admissible polygon")
+@click.option("--dmin", type=float, default=0.01, show_default=True, help="smallest d")
+@click.option("--dmax", type=float, default=1.5, show_default=True, help="largest d")
+@click.option("--points", default=10, show_default=True, help="frontier points (log-spaced)")
+@click.option("--nodes", default=32, show_default=True, help="time nodes per stroke")
+@click.option("--max-iter", default=150, show_default=True)
+@click.option("--out", type=click.Path(path_type=Path), default=Path("results/frontier"),
+              show_default=True, help="folder for frontier.json, frontier.png/.pdf, strokes")
+@click.option("--json", "as_json", is_flag=True, help="print one JSON object")
+def frontier(model, params, cost, period, polygon, dmin, dmax, points, nodes, max_iter, out,
+             as_json) -> None:
+    """Trace the least-effort frontier W*(d) by warm-started continuation in d."""
+    import matplotlib.pyplot as plt
+
+    from geoflap.frontier import trace_frontier
+    from geoflap.optimize import Problem
+    from geoflap.plots import save_figure
+    from geoflap.smallstroke import infimum, optimal_small_stroke
+
+    if not (0 < dmin < dmax) or points < 2 or nodes < 8:
+        _fail(f"need 0 < --dmin < --dmax, --points >= 2 and --nodes >= 8; got dmin={dmin}, "
+              f"dmax={dmax}, points={points}, nodes={nodes}")
+    poly = _polygon(polygon)
+    try:
+        problem = Problem(model=model.name, params=params, objective="distance", cost=cost,
+                          period=period, distance=dmin, polygon=poly)
+    except ValueError as exc:
+        _fail(str(exc))
+    small = infimum(model, params, poly, period, cost, 101)
+    # start from the best small stroke, pulled inside the polygon
+    centre = np.asarray(small.at[0])
+    inner = poly.vertices.mean(axis=0)
+    start = optimal_small_stroke(model, centre + 0.08 * (inner - centre), 0.05, params,
+                                 period, cost, n=nodes)
+    res = trace_frontier(problem, start, np.geomspace(dmin, dmax, points), nodes, max_iter)
+    out.mkdir(parents=True, exist_ok=True)
+    files = [str(s.save(out / f"frontier_{k:02d}.json")) for k, s in enumerate(res.strokes)]
+    table = [{"d": float(d), "W": float(w), "W_over_d": float(w / abs(d)), "status": st,
+              "stroke_file": f} for d, w, st, f in zip(res.d, res.W, res.status, files,
+                                                       strict=True)]
+    report = {"model": model.name, "cost": cost, "period": period, "frontier": table,
+              "small_stroke_slope": small.infimum,
+              "paper_optimum": table[res.paper_index], "speed_optimum": table[res.speed_index]}
+    _write_json(out / "frontier.json", report)
+    fig, ax = plt.subplots(figsize=(5.6, 4.2), constrained_layout=True)
+    ad = np.abs(res.d)
+    ax.plot(ad, res.W, "o-", color="C0", label=r"frontier $W^*(d)$" if cost == "torque"
+            else r"frontier $E^*(d)$")
+    ax.plot([0, ad.max()], [0, small.infimum * ad.max()], "k--", lw=1,
+            label=rf"small-stroke slope $\delta_0 = {small.infimum:.4g}$")
+    ax.plot(ad[res.paper_index], res.W[res.paper_index], "s", ms=10, mfc="none", mec="C3",
+            mew=2, label="min of ratio $C/d$ (paper)")
+    ax.plot(ad[res.speed_index], res.W[res.speed_index], "D", ms=10, mfc="none", mec="C2",
+            mew=2, label=r"min of $C/d^p$ (speed)")
+    ax.set_xlabel(r"displacement per stroke $d$ (units of $a$)")
+    ax.set_ylabel("least effort per stroke" + (r" $W^*$" if cost == "torque" else r" $E^*$"))
+    ax.set_title(f"{model.name}: effort-displacement frontier (T = {period:g})", fontsize=11)
+    ax.legend(fontsize=8)
+    save_figure(fig, out / "frontier.png", pdf=True)
+    plt.close(fig)
+    if as_json:
+        click.echo(json.dumps(report))
+        return
+    click.echo(f"{'d':>10} {'C*':>14} {'C*/d':>12}  status")
+    for row in table:
+        click.echo(f"{row['d']:>10.5f} {row['W']:>14.6g} {row['W_over_d']:>12.6g}  "
+                   f"{row['status']}")
+    click.echo(f"small-stroke slope (inf of C/d as d -> 0): {small.infimum:.6g}")
+    click.echo(f"wrote {out / 'frontier.json'}, {out / 'frontier.png'}")
+
+
+def _write_json(path: Path, obj: object) -> None:
+    import os
+    import tempfile
+
+    fd, tmp = tempfile.mkstemp(dir=path.parent, suffix=".json")
+    with os.fdopen(fd, "w") as fh:
+        json.dump(obj, fh, indent=1)
+    os.chmod(tmp, 0o644)
+    os.replace(tmp, path)

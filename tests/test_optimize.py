@@ -1,0 +1,195 @@
+"""The SCP optimiser, the small-stroke limit and the frontier."""
+
+from __future__ import annotations
+
+import types
+
+import numpy as np
+import pytest
+
+from geoflap.admissible import box, diamond
+from geoflap.efficiency import evaluate
+from geoflap.frontier import trace_frontier
+from geoflap.models import Frame, Model
+from geoflap.optimize import Problem, Status, optimize_stroke
+from geoflap.smallstroke import infimum, optimal_small_stroke, small_stroke_limit
+from geoflap.stroke import Stroke
+
+F0 = 0.8
+
+
+def _constant_model(F0: float = F0) -> Model:
+    """An abelian model with reduced metric M = I and constant curvature F = F0:
+    I_loc = 1, I_cpl = (F0 theta2/2, -F0 theta1/2), I_shp = I + I_cpl^T I_cpl."""
+    dc = np.array([[0.0, -F0 / 2], [F0 / 2, 0.0]])  # d I_cpl / d theta_j, rows j
+
+    def blocks(t1, t2, *_):
+        t1, t2 = np.broadcast_arrays(np.asarray(t1, float), np.asarray(t2, float))
+        cpl = np.stack([F0 * t2 / 2, -F0 * t1 / 2], axis=-1)[..., None, :]
+        loc = np.ones(t1.shape + (1, 1))
+        shp = np.eye(2) + np.swapaxes(cpl, -1, -2) @ cpl
+        return loc, cpl, shp
+
+    def d1(t1, t2, *_):
+        loc, cpl, _ = blocks(t1, t2)
+        shape = loc.shape[:-2]
+        dcpl = np.broadcast_to(dc[:, None, :], shape + (2, 1, 2)).copy()
+        cplT = np.swapaxes(cpl, -1, -2)[..., None, :, :]
+        dshp = np.swapaxes(dcpl, -1, -2) @ cpl[..., None, :, :] + cplT @ dcpl
+        return np.zeros(shape + (2, 1, 1)), dcpl, dshp
+
+    def d2(t1, t2, *_):
+        loc, _, _ = blocks(t1, t2)
+        shape = loc.shape[:-2]
+        dd = np.zeros((2, 2, 2, 2))
+        for i in range(2):
+            for j in range(2):
+                dd[i, j] = np.outer(dc[i], dc[j]) + np.outer(dc[j], dc[i])
+        return (np.zeros(shape + (2, 2, 1, 1)), np.zeros(shape + (2, 2, 1, 2)),
+                np.broadcast_to(dd, shape + (2, 2, 2, 2)).copy())
+
+    def connection(t1, t2, *_):
+        loc, cpl, _ = blocks(t1, t2)
+        return cpl / loc
+
+    module = types.SimpleNamespace(inertia_blocks=blocks, inertia_blocks_d1=d1,
+                                   inertia_blocks_d2=d2, connection=connection, POINTS=(),
+                                   GROUP_ROWS=("y",))
+    frame = Frame("plane", ("y",), module)
+    return Model("constant", "M = I, F = F0", ("theta1", "theta2"), {"plane": frame},
+                 "plane", ("plane", "y"), 0, False)
+
+
+def test_constant_model_has_the_intended_metric_and_curvature():
+    from geoflap.connection import forward_curvature
+    from geoflap.reduction import reduce
+
+    m = _constant_model()
+    th = np.random.default_rng(0).uniform(-1, 1, (5, 2))
+    np.testing.assert_allclose(reduce(m, th).M, np.broadcast_to(np.eye(2), (5, 2, 2)),
+                               atol=1e-14)
+    np.testing.assert_allclose(forward_curvature(m, th), F0, rtol=1e-14)
+
+
+def test_distance_objective_finds_the_circle():
+    """Least W for D = D0 with M = I, F = F0: a circle of area D0/F0 at constant speed,
+    W* = 16 pi^3 D0 / (F0 T^3)."""
+    m = _constant_model()
+    d0, T = 0.3, 1.0
+    start = Stroke.ellipse([0.3, -0.2], [0.5, 0.2], tilt=0.4, n=32)
+    r = optimize_stroke(Problem(model=m, objective="distance", distance=d0, period=T,
+                                cost="torque", polygon=box([-3, -3], [3, 3])), start,
+                        max_iter=100)
+    exact = 16 * np.pi**3 * d0 / (F0 * T**3)
+    assert r.status is Status.CONVERGED
+    assert r.D == pytest.approx(d0, rel=1e-2)
+    assert exact * 0.999 <= r.value / r.D * d0 <= exact * 1.01  # W at D0, a true minimum
+    radii = np.linalg.norm(r.stroke.samples - r.stroke.samples.mean(axis=0), axis=1)
+    assert np.ptp(radii) / radii.mean() < 0.02  # a circle
+    speed = np.linalg.norm(r.stroke.velocity, axis=1)
+    assert np.ptp(speed) / speed.mean() < 0.02  # run at constant speed
+
+
+def test_paper_objective_matches_the_small_stroke_formula_on_the_constant_model():
+    """W/D is scale invariant here: every constant-speed circle gives 16 pi^3 det M/(T^3 F)."""
+    m = _constant_model()
+    start = Stroke.ellipse([0.0, 0.0], [0.6, 0.3], n=32)
+    r = optimize_stroke(Problem(model=m, objective="paper", polygon=box([-3, -3], [3, 3])),
+                        start, max_iter=60)
+    expected = float(small_stroke_limit(m, np.zeros(2)))
+    assert expected == pytest.approx(16 * np.pi**3 / F0, rel=1e-14)
+    assert r.value == pytest.approx(expected, rel=1e-2)
+    assert r.value >= expected * (1 - 1e-9)
+
+
+def test_small_stroke_formula_matches_small_ellipses_at_second_order():
+    th0 = np.array([0.3, 1.2])
+    for cost, key in (("torque", "delta"), ("energy", "energy_per_distance")):
+        d0 = float(small_stroke_limit("flapper4", th0, cost=cost))
+        errs = []
+        for eps in (0.1, 0.05, 0.025):
+            s = optimal_small_stroke("flapper4", th0, eps, cost=cost)
+            errs.append(float(getattr(evaluate("flapper4", s.samples), key)) / d0 - 1)
+        assert np.all(np.array(errs) > 0)  # the limit is a lower bound approached from above
+        slopes = np.diff(np.log(errs)) / np.log(2)
+        assert np.all(slopes < -1.8)
+    # and any other small ellipse at the same point does worse
+    other = Stroke.ellipse(th0, [0.02, 0.01], tilt=0.5)
+    d0 = float(small_stroke_limit("flapper4", th0))
+    assert float(evaluate("flapper4", other.samples).delta) > 5 * d0
+
+
+def test_infimum_of_the_paper_objective_lies_at_the_diamond_corners():
+    res = infimum("flapper4", n=81)
+    assert len(res.at) == 2  # theta -> -theta symmetry
+    for a in res.at:
+        assert abs(a[0]) < 1e-5 and abs(abs(a[1]) - np.pi) < 1e-5
+    grid_min = np.min(res.values[np.isfinite(res.values)])
+    assert res.infimum <= grid_min
+
+
+def test_paper_objective_degenerates_towards_the_infimum():
+    """The SCP on W/D (energy cost, quick) shrinks the stroke to the corner and says so."""
+    start = Stroke.ellipse([0.3, 2.0], [0.3, 0.2], n=24)
+    r = optimize_stroke(Problem(objective="paper", cost="energy"), start, max_iter=200)
+    inf = infimum("flapper4", cost="energy", n=41).infimum
+    assert r.status is Status.DEGENERATE
+    assert r.theta_star is not None and abs(abs(r.theta_star[1]) - np.pi) < 0.05
+    assert r.value == pytest.approx(inf, rel=5e-3)
+    assert "theta*" in r.message
+
+
+def test_iterates_stay_admissible_and_the_objective_decreases():
+    start = Stroke.ellipse([0.4, 0.3], [0.6, 0.4], n=24)
+    poly = diamond()
+    r = optimize_stroke(Problem(objective="speed", cost="energy", polygon=poly), start,
+                        max_iter=60)
+    assert np.all(poly.violation(r.stroke.samples) <= 1e-9)
+    h = np.array(r.history)
+    assert np.all(np.diff(h) <= 1e-12 * np.abs(h[:-1]))
+    assert r.status is Status.CONVERGED and r.residual < 1e-2
+
+
+def test_reversed_start_gives_the_mirror_optimum():
+    start = Stroke.ellipse([0.4, 0.3], [0.6, 0.4], n=24)
+    p = Problem(objective="speed", cost="energy")
+    a = optimize_stroke(p, start, max_iter=60)
+    b = optimize_stroke(p, start.reversed(), max_iter=60)
+    assert b.value == pytest.approx(a.value, rel=1e-6)
+    assert b.D == pytest.approx(-a.D, rel=1e-6)
+
+
+def test_frontier_is_increasing_and_its_ratio_tends_to_the_small_stroke_limit():
+    start = optimal_small_stroke("flapper4", [0.2, 2.6], 0.05, cost="energy", n=24)
+    f = trace_frontier(Problem(cost="energy"), start, [0.01, 0.05, 0.2], nodes=24,
+                       max_iter=80)
+    ratio = f.W / np.abs(f.d)
+    assert np.all(np.diff(f.W) > 0) and np.all(np.diff(ratio) > 0)
+    assert f.paper_index == 0  # W*/d is least for the smallest stroke
+    assert ratio[0] >= infimum("flapper4", cost="energy", n=41).infimum * (1 - 1e-6)
+
+
+@pytest.mark.parametrize(
+    "kwargs, match",
+    [
+        ({"objective": "fastest"}, "objective must be one of"),
+        ({"cost": "work"}, "cost must be one of"),
+        ({"objective": "distance"}, "needs a finite non-zero distance"),
+        ({"period": -1.0}, "period must be finite and > 0"),
+        ({"model": "fish"}, "unknown model 'fish'"),
+    ],
+)
+def test_bad_problems_are_named(kwargs, match):
+    with pytest.raises(ValueError, match=match):
+        Problem(**kwargs)
+
+
+def test_bad_starts_are_named():
+    with pytest.raises(ValueError, match="leaves the admissible polygon"):
+        optimize_stroke(Problem(), Stroke.ellipse([2.0, 2.0], [0.5, 0.5], n=16))
+    with pytest.raises(ValueError, match="nodes must be an integer >= 8"):
+        optimize_stroke(Problem(), Stroke.ellipse([0.0, 0.0], [0.5, 0.5], n=16), nodes=4)
+    t = np.arange(16) / 16
+    flat = np.stack([0.5 * np.sin(2 * np.pi * t), 0.2 * np.sin(2 * np.pi * t)], -1)
+    with pytest.raises(ValueError, match="zero displacement"):
+        optimize_stroke(Problem(), flat)
