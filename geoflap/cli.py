@@ -228,4 +228,4 @@ def evaluate(model, params, ellipse, stroke, period, samples, polygon, allow_out
 
 # Job commands live in their own modules and register themselves on ``main``.
 # (one import per module, below this line)
-from geoflap import cli_figures  # noqa: E402,F401
+from geoflap import cli_analysis, cli_figures, cli_optimize, cli_relax

@@ -28,7 +28,8 @@ def smallstroke(model, params, cost, period, polygon, grid, collision_free, out,
     """Map the small-stroke limit of cost per distance; print its infimum and where."""
     import matplotlib.pyplot as plt
 
-    from geoflap.plots import save_figure, shape_labels
+    from geoflap.figures import plot_small_stroke_map
+    from geoflap.plots import save_figure
     from geoflap.smallstroke import infimum
 
     if grid < 11:
@@ -49,27 +50,8 @@ def smallstroke(model, params, cost, period, polygon, grid, collision_free, out,
         out_json["collision_free_infimum"] = float(res.values[k])
         out_json["collision_free_at"] = [float(res.t1[k[1]]), float(res.t2[k[0]])]
     fig, ax = plt.subplots(figsize=(5.8, 4.8), constrained_layout=True)
-    finite = np.isfinite(res.values)
-    shown = np.where(finite, np.log10(np.where(finite, res.values, 1.0)), np.nan)
-    vmax = np.nanpercentile(shown, 95)
-    mesh = ax.pcolormesh(res.t1, res.t2, shown, cmap="viridis_r", vmax=vmax, shading="auto",
-                         rasterized=True)
-    cb = fig.colorbar(mesh, ax=ax)
+    plot_small_stroke_map(model, res, res_poly, out_json.get("collision_free_at"), ax=ax)
     sym = r"W/|D|" if cost == "torque" else r"E/|D|"
-    cb.set_label(rf"$\log_{{10}}\,\inf\ {sym}$ of vanishing strokes")
-    for a in res.at:
-        ax.plot(*a, "r*", ms=14, mec="k", label="infimum" if a == res.at[0] else None)
-    if collision_free:
-        ax.plot(*out_json["collision_free_at"], "wo", mec="k", ms=8,
-                label="infimum, collision-free")
-    verts = np.vstack([res_poly.vertices, res_poly.vertices[:1]])
-    ax.plot(verts[:, 0], verts[:, 1], "k-", lw=1.0)
-    ax.legend(loc="lower right", fontsize=9)
-    xl, yl = shape_labels(model)
-    ax.set_xlabel(xl)
-    ax.set_ylabel(yl)
-    ax.set_aspect("equal")
-    ax.set_title(f"{model.name}: small-stroke limit ({cost}, T = {period:g})", fontsize=11)
     paths = save_figure(fig, out, pdf=True)
     plt.close(fig)
     if as_json:
@@ -103,6 +85,7 @@ def frontier(model, params, cost, period, polygon, dmin, dmax, points, nodes, ma
     """Trace the least-effort frontier W*(d) by warm-started continuation in d."""
     import matplotlib.pyplot as plt
 
+    from geoflap.figures import plot_frontier
     from geoflap.frontier import trace_frontier
     from geoflap.optimize import Problem
     from geoflap.plots import save_figure
@@ -134,19 +117,8 @@ def frontier(model, params, cost, period, polygon, dmin, dmax, points, nodes, ma
               "paper_optimum": table[res.paper_index], "speed_optimum": table[res.speed_index]}
     _write_json(out / "frontier.json", report)
     fig, ax = plt.subplots(figsize=(5.6, 4.2), constrained_layout=True)
-    ad = np.abs(res.d)
-    ax.plot(ad, res.W, "o-", color="C0", label=r"frontier $W^*(d)$" if cost == "torque"
-            else r"frontier $E^*(d)$")
-    ax.plot([0, ad.max()], [0, small.infimum * ad.max()], "k--", lw=1,
-            label=rf"small-stroke slope $\delta_0 = {small.infimum:.4g}$")
-    ax.plot(ad[res.paper_index], res.W[res.paper_index], "s", ms=10, mfc="none", mec="C3",
-            mew=2, label="min of ratio $C/d$ (paper)")
-    ax.plot(ad[res.speed_index], res.W[res.speed_index], "D", ms=10, mfc="none", mec="C2",
-            mew=2, label=r"min of $C/d^p$ (speed)")
-    ax.set_xlabel(r"displacement per stroke $d$ (units of $a$)")
-    ax.set_ylabel("least effort per stroke" + (r" $W^*$" if cost == "torque" else r" $E^*$"))
-    ax.set_title(f"{model.name}: effort-displacement frontier (T = {period:g})", fontsize=11)
-    ax.legend(fontsize=8)
+    plot_frontier(res, small.infimum, cost, period,
+                  f"{model.name}: effort-displacement frontier", ax=ax)
     save_figure(fig, out / "frontier.png", pdf=True)
     plt.close(fig)
     if as_json:
@@ -169,3 +141,26 @@ def _write_json(path: Path, obj: object) -> None:
         json.dump(obj, fh, indent=1)
     os.chmod(tmp, 0o644)
     os.replace(tmp, path)
+
+
+@main.command()
+@click.option("--out", type=click.Path(path_type=Path), default=Path("results/ross2006"),
+              show_default=True, help="folder for the figures, strokes and report")
+@click.option("--quick", is_flag=True, help="small sizes (for tests): seconds, not minutes")
+@click.option("--workers", type=int, default=None, help="processes for the scans")
+@click.option("--seed", default=0, show_default=True)
+@click.option("--quiet", is_flag=True, help="no progress display")
+def reproduce(out, quick, workers, seed, quiet) -> None:
+    """Reproduce Ross (2006) on the paper's defaults: figures, movie and report."""
+    from geoflap.reproduce import QUICK, Settings, run
+
+    if workers is not None and workers < 1:
+        _fail(f"--workers must be >= 1, got {workers}")
+    rep = run(out, QUICK if quick else Settings(), workers=workers, progress=not quiet,
+              seed=seed)
+    ob = rep["objectives"]
+    click.echo(f"infimum of W/D over vanishing strokes: {rep['small_stroke']['infimum']:.6g}")
+    for name, o in ob.items():
+        click.echo(f"{name:>9}: value {o['value']:.6g}, delta {o['delta']:.6g}, "
+                   f"D {o['D']:.5f}, W {o['W']:.6g} ({o['status']})")
+    click.echo(f"report: {out / 'report.md'} ({rep['seconds']:.0f} s)")

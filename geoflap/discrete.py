@@ -40,12 +40,12 @@ class Residuals:
 
     def dense_jacobian(self) -> np.ndarray:
         n = self.blocks.shape[0]
-        jac = np.zeros((2 * n, 2 * n))
-        for k in range(n):
-            for j, off in enumerate((-1, 0, 1)):
-                c = (k + off) % n
-                jac[2 * k:2 * k + 2, 2 * c:2 * c + 2] += self.blocks[k, j]
-        return jac
+        jac = np.zeros((n, 2, n, 2))
+        k = np.arange(n)
+        for j, off in enumerate((-1, 0, 1)):
+            # += (not =): for n <= 2 two offsets land on the same column block
+            np.add.at(jac, (k, slice(None), (k + off) % n), self.blocks[:, j])
+        return jac.reshape(2 * n, 2 * n)
 
 
 def _steps(q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:

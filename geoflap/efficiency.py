@@ -61,6 +61,62 @@ def net_rotation(model: str | Model, samples: np.ndarray, params: LinkParams = P
     return np.zeros(np.shape(samples)[:-2])
 
 
+def _abelian_costs(fr, th: np.ndarray, T: np.ndarray, params: LinkParams):
+    """``(D, W, E)`` in an abelian frame from the generated blocks with scalar algebra only.
+
+    With ``Q = I_loc``, ``P = I_cpl``, ``S = I_shp``, ``u = P.v``, ``w = P.a``:
+    ``M x = S x - P (P.x)/Q``; ``(dM/dt) v = S' v - (P' u + P (P'.v))/Q + P u Q'/Q^2`` with
+    ``X' = sum_j v_j d_j X``; ``v^T d_i M v = v^T d_i S v - 2 (d_i P.v) u/Q + u^2 d_i Q/Q^2``;
+    ``tau = M a + (dM/dt) v - 1/2 v^T dM v``, ``A.v = u/Q``, ``v^T M v = v^T S v - u^2/Q``.
+    """
+    n = th.shape[-2]
+    spec = np.fft.rfft(th, axis=-2)
+    d1 = 2j * np.pi * np.fft.rfftfreq(n, d=1.0 / n)
+    if n % 2 == 0:
+        d1[-1] = 0.0  # as fourier.spectral_derivative, applied twice for the acceleration
+    vel0 = np.fft.irfft(spec * d1[:, None], n=n, axis=-2)  # d/dt at period 1
+    acc0 = np.fft.irfft(spec * (d1 * d1)[:, None], n=n, axis=-2)
+    args = (th[..., 0], th[..., 1], *params.symbols())
+    loc, cpl, shp = fr.module.inertia_blocks(*args)
+    dloc, dcpl, dshp = fr.module.inertia_blocks_d1(*args)
+    Q = loc[..., 0, 0]
+    P1, P2 = cpl[..., 0, 0], cpl[..., 0, 1]
+    S11, S12, S22 = shp[..., 0, 0], shp[..., 0, 1], shp[..., 1, 1]
+    v1, v2 = vel0[..., 0], vel0[..., 1]
+    a1, a2 = acc0[..., 0], acc0[..., 1]
+    iq = 1.0 / Q
+    u = P1 * v1 + P2 * v2
+    w = P1 * a1 + P2 * a2
+    # time derivatives along the stroke: X' = v1 d_1 X + v2 d_2 X
+    Qd = v1 * dloc[..., 0, 0, 0] + v2 * dloc[..., 1, 0, 0]
+    P1d = v1 * dcpl[..., 0, 0, 0] + v2 * dcpl[..., 1, 0, 0]
+    P2d = v1 * dcpl[..., 0, 0, 1] + v2 * dcpl[..., 1, 0, 1]
+    S11d = v1 * dshp[..., 0, 0, 0] + v2 * dshp[..., 1, 0, 0]
+    S12d = v1 * dshp[..., 0, 0, 1] + v2 * dshp[..., 1, 0, 1]
+    S22d = v1 * dshp[..., 0, 1, 1] + v2 * dshp[..., 1, 1, 1]
+    Pdv = P1d * v1 + P2d * v2
+    uq = u * iq
+    tau = []
+    for i, (Pi, Pid, Sa, Sv) in enumerate((  # noqa: B007 (Pi, Pid: row i of P, P')
+        (P1, P1d, S11 * a1 + S12 * a2, S11d * v1 + S12d * v2),
+        (P2, P2d, S12 * a1 + S22 * a2, S12d * v1 + S22d * v2),
+    )):
+        dSi = dshp[..., i, :, :]
+        vdSv = dSi[..., 0, 0] * v1 * v1 + 2 * dSi[..., 0, 1] * v1 * v2 + dSi[..., 1, 1] * v2 * v2
+        dPiv = dcpl[..., i, 0, 0] * v1 + dcpl[..., i, 0, 1] * v2
+        qform = vdSv - 2 * dPiv * uq + uq * uq * dloc[..., i, 0, 0]
+        m_acc = Sa - Pi * w * iq
+        mdot_v = Sv - (Pid * u + Pi * Pdv) * iq + Pi * uq * Qd * iq
+        tau.append(m_acc + mdot_v - 0.5 * qform)
+    Tn = T[..., None]
+    tau_sq = (tau[0] ** 2 + tau[1] ** 2) / Tn**4
+    W = T * np.mean(tau_sq, axis=-1)
+    vsv = S11 * v1 * v1 + 2 * S12 * v1 * v2 + S22 * v2 * v2 - u * uq
+    E = np.mean(vsv, axis=-1) / T
+    D = -np.mean(uq, axis=-1)
+    return D, W, E
+
+
 def evaluate(
     model: str | Model,
     samples: np.ndarray,
@@ -81,6 +137,9 @@ def evaluate(
     poly = polygon if polygon is not None else diamond()
     T = np.broadcast_to(_period(period), th.shape[:-2])
     fr, row = m.forward_frame()
+    if fr.abelian and torque_method == "continuous":
+        D, W, E = _abelian_costs(fr, th, T, params)
+        return _finish(m, th, T, params, poly, D, W, E, rotation)
     r = reduce(m, th, params, fr, order=1)
     if fr.abelian:
         thdot = fourier.spectral_derivative(th)
@@ -96,6 +155,10 @@ def evaluate(
                          f"{torque_method!r}")
     W = T * np.mean(np.sum(tau**2, axis=-1), axis=-1)
     E = energy_cost_from(r, th, T)
+    return _finish(m, th, T, params, poly, D, W, E, rotation)
+
+
+def _finish(m, th, T, params, poly, D, W, E, rotation) -> Efficiency:
     extent = np.ptp(th, axis=-2).max(axis=-1)
     degenerate = np.abs(D) <= DEGENERATE_RTOL * np.maximum(extent, 1e-300) ** 2
     absd = np.where(degenerate, 1.0, np.abs(D))

@@ -628,3 +628,62 @@ def animate(
     finally:
         plt.close(fig)
     return out
+
+
+def plot_small_stroke_map(model: str | Model, result, polygon: Polygon | None = None,
+                          collision_free_at=None, ax: plt.Axes | None = None) -> plt.Axes:
+    """The small-stroke limit ``delta_0`` (log scale) over shape space with its infimum.
+
+    ``result``: a :class:`geoflap.smallstroke.SmallStrokeMap`.
+    """
+    from geoflap.admissible import diamond
+    from geoflap.plots import shape_labels
+
+    m = get_model(model)
+    poly = polygon if polygon is not None else diamond()
+    ax = _new_axes(ax, (5.8, 4.8))
+    finite = np.isfinite(result.values)
+    shown = np.where(finite, np.log10(np.where(finite, result.values, 1.0)), np.nan)
+    mesh = ax.pcolormesh(result.t1, result.t2, shown, cmap="viridis_r",
+                         vmax=np.nanpercentile(shown, 95), shading="auto", rasterized=True)
+    cb = ax.figure.colorbar(mesh, ax=ax)
+    sym = r"W/|D|" if result.cost == "torque" else r"E/|D|"
+    cb.set_label(rf"$\log_{{10}}\,\inf\ {sym}$ of vanishing strokes")
+    for k, a in enumerate(result.at):
+        ax.plot(*a, "r*", ms=14, mec="k", label="infimum" if k == 0 else None)
+    if collision_free_at is not None:
+        ax.plot(*collision_free_at, "wo", mec="k", ms=8, label="infimum, collision-free")
+    verts = np.vstack([poly.vertices, poly.vertices[:1]])
+    ax.plot(verts[:, 0], verts[:, 1], "k-", lw=1.0)
+    ax.legend(loc="lower right", fontsize=9)
+    xl, yl = shape_labels(m)
+    ax.set_xlabel(xl)
+    ax.set_ylabel(yl)
+    ax.set_aspect("equal")
+    ax.set_title(f"{m.name}: small-stroke limit ({result.cost}, T = {result.period:g})",
+                 fontsize=11)
+    return ax
+
+
+def plot_frontier(frontier, slope: float, cost: str = "torque", period: float = 1.0,
+                  title: str = "", ax: plt.Axes | None = None) -> plt.Axes:
+    """The effort-displacement frontier with the small-stroke slope and the optima of the
+    paper's ratio ``C/d`` and of the speed objective ``C/d^p`` marked.
+
+    ``frontier``: a :class:`geoflap.frontier.Frontier`.
+    """
+    ax = _new_axes(ax, (5.6, 4.2))
+    ad, C = np.abs(frontier.d), frontier.W
+    sym = "W" if cost == "torque" else "E"
+    ax.plot(ad, C, "o-", color="C0", label=rf"frontier ${sym}^*(d)$")
+    ax.plot([0, ad.max()], [0, slope * ad.max()], "k--", lw=1,
+            label=rf"small-stroke slope $\delta_0 = {slope:.4g}$")
+    ax.plot(ad[frontier.paper_index], C[frontier.paper_index], "s", ms=10, mfc="none",
+            mec="C3", mew=2, label=rf"min of ${sym}/d$ (paper)")
+    ax.plot(ad[frontier.speed_index], C[frontier.speed_index], "D", ms=10, mfc="none",
+            mec="C2", mew=2, label=rf"min of ${sym}/d^p$ (speed)")
+    ax.set_xlabel(r"displacement per stroke $d$ (units of $a$)")
+    ax.set_ylabel(rf"least effort per stroke ${sym}^*$ (T = {period:g})")
+    ax.set_title(title or "effort-displacement frontier", fontsize=11)
+    ax.legend(fontsize=8)
+    return ax

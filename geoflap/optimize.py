@@ -491,6 +491,10 @@ def _result(problem, final, status, history, residual, it, qp_status, t_start):
         message = f"{status.value} at theta* = ({centre[0]:.4f}, {centre[1]:.4f})"
     if status is Status.SOLVER_FAILURE:
         message = f"{status.value}: OSQP status '{qp_status}'"
+    discrete = float(history[-1])
+    if abs(discrete / value - 1) > 0.05:
+        message += (f"; under-resolved: the discretised objective {discrete:.6g} and the "
+                    f"continuous one {value:.6g} differ by more than 5 %, use more nodes")
     return OptimizeResult(
         stroke=stroke, status=status, value=value, discrete_value=float(history[-1]),
         W=W, D=D, delta=W / abs(D), E=E, history=tuple(history), residual=residual,

@@ -99,16 +99,31 @@ exactly):
   ``1/lambda`` is a true *upper* bound on ``Lambda_+`` (its implied discrete TV
   *under*-estimates length). The solver's field is checked a posteriori in NumPy (rescaled to
   satisfy ``phi° <= 1`` exactly at the vertices, then the largest valid ``lambda`` is computed in
-  closed form), so solver tolerances cannot spoil it. The one non-rigorous step: ``Fbar_T`` and
-  ``eta_T`` come from sampling ``F`` and ``M`` on a barycentric lattice in each triangle plus a
-  Lipschitz margin (the largest difference between neighbouring samples, about 1.7 times the
-  linear estimate of the variation), not from interval arithmetic. For the constant-``F``,
-  Euclidean test problem the margins vanish and the bound is exact.
+  closed form), so solver tolerances cannot spoil it. The one non-rigorous step:
+  ``Fbar_T`` and ``eta_T`` come from sampling ``F`` and ``M`` on a barycentric lattice in each
+  triangle plus a margin for what lies between the samples (twice the linear-interpolation
+  error bound ``max |d^T H d| / 6``, the Hessian term estimated by second differences of the
+  samples), not from interval arithmetic. For a constant ``F`` and the Euclidean metric the
+  margins vanish and the bound is rigorous.
 
-Measured (flapper4, paper parameters, diamond, ``'metric'``; ``grid`` = lattice points across
-the diamond): see the README of the command ``geoflap relax`` and ``tests/test_relax.py``; the
-primal value rises and the dual bound falls as ``h`` shrinks, and the bracket narrows like
-``O(h)``.
+Measured (flapper4, paper parameters, diamond, ``'metric'``; ``grid`` lattice points across
+the diamond, graded ``refine`` rounds where ``F`` oscillates by more than ``tol max |F|``;
+CLARABEL, 2 cores; the best stroke is the smoothed boundary of the best region at constant
+metric speed, its ``D/L`` exact, so a true lower bound on ``Lambda``)::
+
+    grid refine tol  triangles  P1 Lambda_h  best stroke D/L  dual bound  certified E/D >=  time
+      25    4   0.05     8564     0.21218        0.21711        0.25457       15.43          8 s
+      49    4   0.05    12182     0.21260        0.21702        0.24606       16.52         10 s
+      73    4   0.05    15212     0.21290        0.21705        0.24308       16.92         16 s
+      49    6   0.02    61935     0.21545        0.21725        0.22839       19.17         89 s
+
+So ``0.2173 <= Lambda <= 0.2284`` and the least effort per distance at ``U = 1`` lies in
+``[19.17, 21.19]`` (the best stroke's ``E/D``). The P1 value is *beaten* by its own smoothed
+stroke (by 2 % on the coarser meshes): the primal discretisation over-estimates length, as
+stated above, so ``Lambda_h`` is an approximation from below, not a bound. The dual bound
+converges slowly (first order in the triangle size, dominated by the per-triangle maxima of
+``F`` near the corner ``(0, +-pi)`` and of the metric); refinement, not the base grid, moves it.
+Random admissible ellipses reach at most ``D/L = 0.177``.
 """
 
 from __future__ import annotations
@@ -155,6 +170,7 @@ __all__ = [
     "certified_bound",
     "extract_seed",
     "model_field",
+    "refine_mesh",
     "relax",
     "seeds",
 ]
@@ -734,7 +750,8 @@ class Seed:
     ``D_region``: ``integral F`` over the region's chosen component; ``D`` and ``length``: the
     stroke's own (``length`` in the field's metric); ``shrink``: the homothety factor towards
     the region's centroid that made it admissible (1 = none); ``harmonics``: Fourier modes kept;
-    ``timing``: ``'metric'`` or ``'euclidean'`` constant speed.
+    ``timing``: ``'metric'`` or ``'euclidean'`` constant speed, held to the relative
+    ``speed_spread`` (max - min over mean) at the samples.
     """
 
     stroke: Stroke
@@ -746,21 +763,22 @@ class Seed:
     shrink: float
     harmonics: int
     timing: str
+    speed_spread: float
 
 
 @dataclass(frozen=True)
 class Bound:
     """Item 3 of the relaxation: ``Lambda = sup |D|/L`` over all strokes in the polygon.
 
-    ``ratio``: the certified upper bound on ``Lambda`` (dual RT0 calibration, a-posteriori
-    verified; ``verified`` says so); ``ratio_lower``: the primal (achievable, P1) value;
-    ``upper``/``lower``: the per-direction values ``{+1: ..., -1: ...}``. ``speed_objective =
-    U / ratio^2`` is a lower bound on the effort per distance ``E/D`` of every stroke swimming
-    at mean speed ``U`` (the certified minimum), and ``speed_objective_achievable = U /
-    ratio_lower^2`` what the primal optimum reaches (so the true minimum lies between). ``optimum``: the best region's
-    boundary as a stroke at constant metric speed, with ``optimum_ratio`` its actual ``|D|/L``
-    and ``optimum_speed_objective`` its actual ``E/D`` at period ``|D|/U`` (NaN without a model
-    metric).
+    ``ratio``: the certified upper bound on ``Lambda`` (dual RT0 calibration, checked a
+    posteriori; ``verified`` says so); ``ratio_lower``: the primal (P1) value, achievable up
+    to quadrature; ``upper``/``lower``: per direction ``{+1: ..., -1: ...}``.
+    ``speed_objective = U / ratio^2`` is a lower bound on the effort per distance ``E/D`` of
+    every stroke swimming at mean speed ``U`` (the certified minimum);
+    ``speed_objective_achievable = U / ratio_lower^2``. ``optimum``: the best region's boundary
+    as a smooth stroke at constant metric speed, with ``optimum_ratio`` its actual ``|D|/L``
+    (a true lower bound on ``Lambda``) and ``optimum_speed_objective`` its actual ``E/D`` at
+    period ``|D|/U`` (NaN without a model metric), an upper bound on the minimum.
     """
 
     ratio: float
@@ -824,7 +842,7 @@ class Relaxation:
     def __init__(self, source: str | Model | Field = "flapper4", polygon: Polygon | None = None,
                  grid: int = 49, metric: str | None = None, params: LinkParams = PAPER,
                  solver: str = "CLARABEL", solver_options: dict | None = None,
-                 refine: int = 0, tol: float = 0.05, mesh: Mesh | None = None) -> None:
+                 refine: int = 4, tol: float = 0.05, mesh: Mesh | None = None) -> None:
         self.field = as_field(source, params, metric)
         if mesh is None:
             mesh = refine_mesh(build_mesh(polygon, grid), self.field, refine, tol)
@@ -887,8 +905,10 @@ class Relaxation:
 
     def frontier(self, mus: int | Sequence[float] = 8,
                  directions: Sequence[int] = DIRECTIONS) -> Frontier:
-        """Sweep ``mu``: ``mus`` values per direction (``Lambda_h k / mus``, ``k = 0..mus-1``,
-        for a count; or the given values), plus the threshold point ``mu = Lambda_h``."""
+        """Sweep ``mu``: ``mus`` values per direction (for a count: ``Lambda_h k / mus``,
+        ``k = 1..mus-1``, and ``Lambda_h / (4 mus)`` in place of ``k = 0``, where the length of
+        the largest-``D`` region would be undetermined; or the given values), plus the
+        threshold point ``mu = Lambda_h``."""
         start = time.perf_counter()
         directions = tuple(_check_direction(d) for d in directions)
         if isinstance(mus, numbers.Integral) and not isinstance(mus, bool):
@@ -903,7 +923,12 @@ class Relaxation:
         for d in directions:
             lam, best = self.threshold(d)
             ratio[d] = lam
-            grid_mu = values if values is not None else [lam * k / count for k in range(count)]
+            if values is not None:
+                grid_mu = values
+            elif math.isfinite(lam):
+                grid_mu = [lam * max(k, 0.25) / count for k in range(count)]
+            else:
+                grid_mu = []  # the ratio program failed; its point below says so
             for mu in grid_mu:
                 r = self.solve(mu, d)
                 points.append(FrontierPoint(mu, r.D, r.length, d, r.status))
@@ -917,15 +942,17 @@ class Relaxation:
 def relax(source: str | Model | Field = "flapper4", polygon: Polygon | None = None,
           grid: int = 49, metric: str | None = None, mus: int | Sequence[float] = 8,
           params: LinkParams = PAPER, directions: Sequence[int] = DIRECTIONS,
-          solver: str = "CLARABEL", solver_options: dict | None = None) -> Frontier:
+          solver: str = "CLARABEL", solver_options: dict | None = None,
+          refine: int = 4) -> Frontier:
     """The displacement-length frontier and its optimal regions (see the module docstring).
 
     ``source``: a model (name) or a :class:`Field`; ``polygon`` default the diamond; ``grid``
-    lattice points across the polygon; ``metric`` ``'metric'`` (default for models) or
-    ``'euclidean'``; ``mus``: a count or explicit weights.
+    lattice points across the polygon, graded ``refine`` times where ``F`` is steep
+    (:func:`refine_mesh`); ``metric`` ``'metric'`` (default for models) or ``'euclidean'``;
+    ``mus``: a count or explicit weights.
     """
-    return Relaxation(source, polygon, grid, metric, params, solver,
-                      solver_options).frontier(mus, directions)
+    return Relaxation(source, polygon, grid, metric, params, solver, solver_options,
+                      refine).frontier(mus, directions)
 
 
 # -------------------------------------------------------------------------------------- seeds
@@ -965,72 +992,105 @@ def _shrink_into(samples: np.ndarray, polygon: Polygon, centre: np.ndarray,
     return centre + s * (samples - centre), s
 
 
-def extract_seed(region: Region, level: float = 0.5, n: int = 256, timing: str | None = None,
-                 period: float = 1.0, harmonics: int | None = None) -> Seed | None:
-    """The boundary of ``{u > level}`` as a closed admissible stroke (``None`` if empty).
+_HARMONICS = (4, 6, 8, 12, 16, 24, 32, 48, 64, 96, 128, 192, 256)
 
-    The component with the largest ``direction * D`` is taken (counter-clockwise, so ``D``
-    has the sign of the direction), resampled at constant Euclidean speed and low-passed to
-    ``harmonics`` modes (default: wavelengths down to ``4 h``, the finest the mesh resolves),
-    shrunk towards the region's centroid if a sample leaves the polygon, and re-timed at
-    constant speed: ``timing='metric'`` (default when the field has a model and its metric) via
-    :meth:`Stroke.retimed`, else constant Euclidean speed.
-    """
-    field, mesh = region.field, region.mesh
-    n = _check_int(n, "n", 16)
+
+def _timing(field: Field, timing: str | None) -> str:
     if timing is None:
-        timing = "metric" if (field.model is not None and field.metric is not None) \
+        return "metric" if (field.model is not None and field.metric is not None) \
             else "euclidean"
     if timing not in METRICS:
         raise ValueError(f"timing must be 'metric' or 'euclidean', got {timing!r}")
     if timing == "metric" and field.model is None:
         raise ValueError("timing='metric' needs a field built from a model (model_field); "
                          "use timing='euclidean' for a custom field")
+    return timing
+
+
+def extract_seed(region: Region, level: float = 0.5, n: int = 256, timing: str | None = None,
+                 period: float = 1.0, harmonics: int | None = None,
+                 rtol: float = 0.01) -> Seed | None:
+    """The boundary of ``{u > level}`` as a closed admissible stroke (``None`` if empty).
+
+    The component with the largest ``direction * D`` is taken (counter-clockwise, so ``D``
+    has the sign of the direction), resampled at constant Euclidean speed and low-passed
+    (Lanczos-smoothed Fourier truncation) to ``harmonics`` modes. By default it is smoothed
+    only as much as needed: the fewest modes (4, 6, 8, 12, ...) whose loop keeps ``D`` within
+    ``rtol`` of the polyline's and its length below ``1 + rtol`` times the polyline's. If a
+    sample leaves the polygon the loop is shrunk towards the region's centroid (just enough),
+    then re-timed at constant speed: ``timing='metric'`` (default when the field has a model
+    and its metric) via :meth:`Stroke.retimed`, else constant Euclidean speed.
+    """
+    field, mesh = region.field, region.mesh
+    n = _check_int(n, "n", 16)
+    timing = _timing(field, timing)
+    if not (isinstance(rtol, numbers.Real) and rtol > 0):
+        raise ValueError(f"rtol must be a number > 0, got {rtol!r}")
     loops = [lp for lp in region.loops(level) if _signed_area(lp) > 0]
     if not loops:
         return None
     disp = [_polyline_displacement(field, lp) for lp in loops]
     best = int(np.argmax([region.direction * d for d in disp]))
     loop, d_region = loops[best], disp[best]
-    euclid = float(np.sum(np.linalg.norm(np.roll(loop, -1, axis=0) - loop, axis=1)))
-    if harmonics is None:
-        harmonics = max(4, int(euclid / (4 * mesh.h)))
-    harmonics = _check_int(harmonics, "harmonics", 1)
-    while n < 4 * harmonics:
-        n *= 2
-    samples = _smooth(loop, harmonics, n)
+    l_region = _polyline_length(field, loop)
     a = _signed_area(loop)
-    centre = np.sum((loop + np.roll(loop, -1, axis=0)) * _cross(loop, np.roll(loop, -1,
-                    axis=0))[:, None], axis=0) / (6 * a)
+    centre = np.sum((loop + np.roll(loop, -1, axis=0))
+                    * _cross(loop, np.roll(loop, -1, axis=0))[:, None], axis=0) / (6 * a)
     if not mesh.polygon.contains(centre):
         centre = mesh.polygon.vertices.mean(axis=0)
     margin = 1e-9 * mesh.h
-    samples, shrink = _shrink_into(samples, mesh.polygon, centre, margin)
+
+    def candidate(k: int) -> tuple[np.ndarray, float]:
+        m = n
+        while m < 4 * k:
+            m *= 2
+        return _shrink_into(_smooth(loop, k, m), mesh.polygon, centre, margin)
+
+    if harmonics is None:
+        for k in _HARMONICS:
+            samples, shrink = candidate(k)
+            trial = Stroke(samples, period)
+            ok_d = abs(_stroke_displacement(field, trial.samples) - d_region) <= rtol * abs(
+                d_region)
+            if ok_d and _stroke_length(field, trial) <= (1 + rtol) * l_region:
+                break
+        harmonics = k
+    else:
+        samples, shrink = candidate(_check_int(harmonics, "harmonics", 1))
     stroke = Stroke(samples, period)
+    count = 1 << min(13, max(10, math.ceil(math.log2(64 * harmonics))))  # 64 per mode
     with warnings.catch_warnings():
-        warnings.simplefilter("ignore", RuntimeWarning)  # metric retiming warns at 8192 samples
+        # the retimed loop has more harmonics than K; 64 samples per mode resolve its speed to
+        # ~1e-4 or better (reported as Seed.speed_spread) without retimed()'s long search
+        warnings.simplefilter("ignore", RuntimeWarning)
         if timing == "metric":
-            stroke = stroke.retimed("metric", field.model, field.params)
+            stroke = stroke.retimed("metric", field.model, field.params, n=count)
         else:
-            stroke = stroke.retimed("euclidean")
+            stroke = stroke.retimed("euclidean", n=count)
     moved, s2 = _shrink_into(stroke.samples, mesh.polygon, centre, margin)
     if s2 < 1.0:
         stroke, shrink = Stroke(moved, period), shrink * s2
+    if timing == "metric":
+        speed = stroke.speed("metric", field.model, field.params)
+    else:
+        speed = stroke.speed("euclidean")
+    spread = float((speed.max() - speed.min()) / speed.mean())
     return Seed(stroke, region.mu, region.direction, d_region,
                 _stroke_displacement(field, stroke.samples), _stroke_length(field, stroke),
-                shrink, harmonics, timing)
+                shrink, harmonics, timing, spread)
 
 
 def seeds(source: str | Model | Field | Frontier = "flapper4", polygon: Polygon | None = None,
           grid: int = 49, metric: str | None = None, mus: int | Sequence[float] = 8,
           params: LinkParams = PAPER, directions: Sequence[int] = DIRECTIONS,
-          n: int = 256, timing: str | None = None, period: float = 1.0) -> list[Stroke]:
+          n: int = 256, timing: str | None = None, period: float = 1.0,
+          refine: int = 4) -> list[Stroke]:
     """Global seeds for the stroke optimiser: the boundaries of the frontier's optimal regions
     (all directions, every ``mu``, the best-``D/L`` region included) as admissible
     constant-speed strokes; a ``-1`` seed has ``D < 0`` (reverse it to swim forwards). Pass a
     :class:`Frontier` to reuse one already computed."""
     front = source if isinstance(source, Frontier) else relax(
-        source, polygon, grid, metric, mus, params, directions)
+        source, polygon, grid, metric, mus, params, directions, refine=refine)
     out = []
     for region in front.regions:
         seed = extract_seed(region, n=n, timing=timing, period=period)
@@ -1185,7 +1245,7 @@ def _solve_quietly(problem: cp.Problem, solver: str, options: dict) -> Status:
 def certified_bound(source: str | Model | Field = "flapper4", polygon: Polygon | None = None,
                     grid: int = 49, metric: str | None = None, params: LinkParams = PAPER,
                     U: float = 1.0, sub: int = 4, solver: str = "CLARABEL",
-                    solver_options: dict | None = None,
+                    solver_options: dict | None = None, refine: int = 4,
                     relaxation: Relaxation | None = None) -> Bound:
     """``Lambda = sup |D|/L`` over all strokes in the polygon, bracketed: the certified upper
     bound (dual RT0 calibration, ``sub``-point sampling of ``F`` and ``M`` per triangle edge)
@@ -1199,7 +1259,7 @@ def certified_bound(source: str | Model | Field = "flapper4", polygon: Polygon |
         raise ValueError(f"U (the mean swimming speed) must be a finite number > 0, got {U!r}")
     sub = _check_int(sub, "sub", 1)
     rel = relaxation if relaxation is not None else Relaxation(
-        source, polygon, grid, metric, params, solver, solver_options)
+        source, polygon, grid, metric, params, solver, solver_options, refine)
     field, mesh = rel.field, rel.mesh
     tb = _triangle_bounds(mesh, field, sub)
     dual = _Dual(mesh, tb.C, rel.solver, rel.solver_options)

@@ -55,6 +55,17 @@ def test_effort_scales_with_period_and_distance_does_not():
         assert e.D == pytest.approx(net_displacement("flapper4", STROKE), rel=1e-14)
 
 
+@pytest.mark.parametrize("model", ["flapper4", "chain3"])
+def test_evaluate_agrees_with_the_separate_cost_functions(model):
+    """evaluate() has a scalar fast path for abelian frames; it must equal the general
+    route (torques from the reduced metric, energy, line integral)."""
+    T = 1.7
+    e = evaluate(model, STROKE, T)
+    assert float(e.W) == pytest.approx(float(torque_effort(model, STROKE, T)), rel=1e-12)
+    assert float(e.E) == pytest.approx(float(energy_cost(model, STROKE, T)), rel=1e-12)
+    assert float(e.D) == pytest.approx(float(net_displacement(model, STROKE)), rel=1e-12)
+
+
 def test_reversal_keeps_effort_and_flips_distance():
     rev = np.roll(STROKE[::-1], 1, axis=0)
     a, b = evaluate("flapper4", STROKE), evaluate("flapper4", rev)

@@ -1,0 +1,59 @@
+"""Derivatives of the discretised stroke problem against central finite differences."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from conftest import ellipse_samples
+
+from geoflap import discrete
+from geoflap.displacement import net_displacement
+from geoflap.torque import discrete_torques
+
+Q = ellipse_samples(0.4, 0.3, 0.6, 0.4, n=16, tilt=0.3)
+EPS = 1e-6
+
+
+def _fd(f, q):
+    x = q.ravel()
+    cols = [(np.asarray(f((x + EPS * e).reshape(-1, 2))) - np.asarray(
+        f((x - EPS * e).reshape(-1, 2)))) / (2 * EPS) for e in np.eye(x.size)]
+    return np.array(cols).T
+
+
+def test_torque_residuals_and_jacobian():
+    T = 1.3
+    r = discrete.torque_residuals("flapper4", Q, T)
+    tau = r.r.reshape(-1, 2) / np.sqrt(T / len(Q))
+    np.testing.assert_allclose(tau, discrete_torques("flapper4", Q, T), rtol=1e-12, atol=1e-9)
+    J = r.dense_jacobian()
+    fd = _fd(lambda q: discrete.torque_residuals("flapper4", q, T).r, Q)
+    assert np.abs(J - fd).max() < 1e-7 * np.abs(J).max()
+
+
+def test_energy_gradient():
+    E, grad, _ = discrete.energy_cost("flapper4", Q, 1.3)
+    fd = _fd(lambda q: discrete.energy_cost("flapper4", q, 1.3)[0], Q)
+    assert np.abs(grad - fd).max() < 1e-7 * np.abs(grad).max()
+
+
+@pytest.mark.parametrize("model", ["flapper4", "chain3"])
+def test_displacement_gradient_and_second_order_accuracy(model):
+    D, grad = discrete.displacement(model, Q)
+    fd = _fd(lambda q: discrete.displacement(model, q)[0], Q)
+    assert np.abs(grad - fd).max() < 1e-6 * np.abs(grad).max()
+    # the midpoint rule converges to the continuous D at second order
+    fine = ellipse_samples(0.4, 0.3, 0.6, 0.4, n=256, tilt=0.3)
+    exact = float(net_displacement(model, fine))
+    errs = [abs(discrete.displacement(model, ellipse_samples(0.4, 0.3, 0.6, 0.4, n=n,
+                                                             tilt=0.3))[0] - exact)
+            for n in (32, 64, 128)]
+    slopes = np.diff(np.log(errs)) / np.log(2)
+    assert np.all(slopes < -1.8)
+
+
+def test_displacement_hessian():
+    _, _, H = discrete.displacement("flapper4", Q, hessian=True)
+    fd = _fd(lambda q: discrete.displacement("flapper4", q)[1], Q)
+    assert np.abs(H - fd).max() < 1e-7 * np.abs(H).max()
+    np.testing.assert_allclose(H, H.T, atol=1e-14)
