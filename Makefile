@@ -13,7 +13,7 @@ $(STAMP): pyproject.toml
 	touch $(STAMP)
 
 run: $(STAMP)
-	$(VENV)/bin/geoflap curvature --out results/curvature.png
+	$(VENV)/bin/geoflap reproduce --out results/ross2006
 
 test: $(STAMP)
 	$(VENV)/bin/ruff check .
@@ -24,6 +24,7 @@ derive: $(STAMP)
 
 bench: $(STAMP)
 	$(PY) experiments/bench_displacement.py
+	$(PY) experiments/bench_evaluate.py
 
 clean:
 	rm -rf $(VENV) results .pytest_cache

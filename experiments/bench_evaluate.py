@@ -3,7 +3,8 @@
     python experiments/bench_evaluate.py [--strokes 10000] [--workers 2]
 
 Rows, measured in one run on the same strokes:
-  * batched geoflap (chunks of 500 strokes), in one process and over ``--workers`` processes;
+  * batched geoflap (one call for all strokes), in one process and over ``--workers``
+    processes (the batch split in equal parts);
   * a plain per-stroke Python loop over the same function (on a subset, scaled);
   * the same batched algebra fed by ``sympy.lambdify`` of the unsimplified (expanded, not
     reduced) inertia blocks and their ``sympy.diff`` derivatives (on a subset, scaled).
@@ -25,13 +26,10 @@ from _strokes import random_ellipses
 from geoflap.efficiency import evaluate
 from geoflap.models import get_model
 
-CHUNK = 500
-
 
 def batched(strokes: np.ndarray, model="flapper4") -> np.ndarray:
-    out = [evaluate(model, strokes[i:i + CHUNK], rotation=False).delta
-           for i in range(0, len(strokes), CHUNK)]
-    return np.concatenate(out)
+    """One vectorised call for the whole batch (evaluate blocks it internally)."""
+    return evaluate(model, strokes, rotation=False).delta
 
 
 def lambdified_model():

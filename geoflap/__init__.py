@@ -23,10 +23,14 @@ from geoflap.displacement import (
     net_displacement,
 )
 from geoflap.efficiency import Efficiency, evaluate
+from geoflap.frontier import Frontier, trace_frontier
 from geoflap.models import MODELS, Frame, Model, get_model
+from geoflap.multistart import ScanResult, scan
+from geoflap.optimize import OptimizeResult, Problem, Status, optimize_stroke
 from geoflap.params import PAPER, LinkParams
 from geoflap.reduction import Reduced, reduce
 from geoflap.simulate import Trajectory, simulate
+from geoflap.smallstroke import infimum, optimal_small_stroke, small_stroke_limit
 from geoflap.stroke import Stroke
 from geoflap.torque import (
     christoffel,
@@ -37,10 +41,12 @@ from geoflap.torque import (
 )
 
 __all__ = [
-    "MODELS", "PAPER", "Efficiency", "Frame", "Holonomy", "LinkParams", "Model", "Polygon",
-    "Reduced", "Stroke", "Trajectory", "christoffel", "collision_free", "connection",
-    "curvature", "diamond", "discrete_torques", "displacement_area", "displacement_line",
-    "displacement_polygon", "energy_cost", "evaluate", "exterior_derivative",
-    "forward_curvature", "get_model", "holonomy", "net_displacement", "reduce", "simulate",
-    "thin_link_set", "torque_effort", "torques", "total_curvature",
+    "MODELS", "PAPER", "Efficiency", "Frame", "Frontier", "Holonomy", "LinkParams", "Model",
+    "OptimizeResult", "Polygon", "Problem", "Reduced", "ScanResult", "Status", "Stroke",
+    "Trajectory", "christoffel", "collision_free", "connection", "curvature", "diamond",
+    "discrete_torques", "displacement_area", "displacement_line", "displacement_polygon",
+    "energy_cost", "evaluate", "exterior_derivative", "forward_curvature", "get_model",
+    "holonomy", "infimum", "net_displacement", "optimal_small_stroke", "optimize_stroke",
+    "reduce", "scan", "simulate", "small_stroke_limit", "thin_link_set", "torque_effort",
+    "torques", "total_curvature", "trace_frontier",
 ]

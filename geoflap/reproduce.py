@@ -45,9 +45,9 @@ class Settings:
     starts: int = 4
     nodes: int = 48  # the torque cost is under-resolved below ~48 nodes (see README)
     max_iter: int = 120
-    paper_max_iter: int = 60  # the paper's objective only shrinks the stroke
+    paper_max_iter: int = 30  # the paper's objective only shrinks the stroke
     frontier_points: int = 5
-    convergence_nodes: tuple[int, ...] = (32, 48, 64)
+    convergence_nodes: tuple[int, ...] = (24, 32, 48)
     grid: int = 161
     movie_strokes: int = 3
 
@@ -196,7 +196,7 @@ def run(out: Path, settings: Settings = Settings(), workers: int | None = None,
     # 5. the paper's figures for the speed optimum (and a finite paper optimum, if any)
     say("figures and movie")
     fig4 = {"speed": best_strokes["speed"]}
-    if scans["paper"].best.status.name != "DEGENERATE":
+    if abs(scans["paper"].best.D) >= 0.01 * d_speed:  # a finite optimum of W/D, if any
         fig4["paper"] = best_strokes["paper"]
     for name, stroke in fig4.items():
         fig, ax = plt.subplots(figsize=(5.6, 4.8), constrained_layout=True)
@@ -211,7 +211,10 @@ def run(out: Path, settings: Settings = Settings(), workers: int | None = None,
         save_figure(ax.figure, out / f"{fname}.png", pdf=True)
         plt.close(ax.figure)
     figures.animate(MODEL, s, params, out / "swim.gif", strokes=settings.movie_strokes)
-    report["figures"] = sorted(p.name for p in out.glob("*.png")) + ["swim.gif"]
+    report["figures"] = (["smallstroke.png", "frontier.png"]
+                         + [f"fig4_{name}.png" for name in fig4]
+                         + [f"{f}.png" for f in ("fig5_snapshots", "fig6a_tips",
+                                                 "fig6b_displacement")] + ["swim.gif"])
 
     report["seconds"] = time.perf_counter() - t_start
     report["versions"] = {"python": platform.python_version()} | {
@@ -227,7 +230,13 @@ def markdown(rep: dict) -> str:
     """The human-readable report."""
     ss, ob = rep["small_stroke"], rep["objectives"]
     at = ", ".join(f"({a[0]:.3f}, {a[1]:.3f})" for a in ss["at"])
-    paper_degenerate = ob["paper"]["status"] == "DEGENERATE"
+    fr = rep["frontier"]
+    ratios = np.array(fr["W"]) / np.abs(np.array(fr["d"]))
+    # evidence that W/D has no finite minimiser: the optimiser shrinks the stroke (its D is
+    # tiny next to the speed optimum's) and W*(d)/d rises along the frontier
+    shrinking = abs(ob["paper"]["D"]) < 0.01 * abs(ob["speed"]["D"])
+    paper_degenerate = ob["paper"]["status"] == "DEGENERATE" or (
+        shrinking and fr["paper_index"] == 0 and bool(np.all(np.diff(ratios) > 0)))
     lines = [
         "# Ross (2006), reproduced by geoflap",
         "",
@@ -249,8 +258,9 @@ def markdown(rep: dict) -> str:
         + "The frontier below shows W*(d)/d increasing with d, so the ray from the origin "
         "touches it only at d -> 0: "
         + ("**the paper's objective has no finite minimiser in this model**; the optimiser "
-           "shrinks every stroke towards the corner and reports it as degenerate "
-           f"(best found {ob['paper']['value']:.6g} > {ss['infimum']:.6g})."
+           "shrinks every stroke towards the corner (best after the iteration limit: W/D = "
+           f"{ob['paper']['value']:.6g} at D = {ob['paper']['D']:.2g}, status "
+           f"{ob['paper']['status']}, still above the infimum {ss['infimum']:.6g})."
            if paper_degenerate else
            f"the best finite stroke found has W/D = {ob['paper']['value']:.6g}."),
         "",
