@@ -72,6 +72,14 @@ def _problem(model, params, objective, cost, distance, speed, period, polygon) -
               help="period for --objective paper or distance  [default: 1]")
 @click.option("--starts", type=int, default=16, show_default=True,
               help="number of initial ellipses (both directions in equal numbers)")
+@click.option("--seeds", "seeds_from", type=click.Choice(["scan", "relax"]), default="scan",
+              show_default=True,
+              help="initial strokes: random ellipses, or the convex relaxation's optimal "
+                   "regions (geoflap relax), which replace --starts")
+@click.option("--relax-grid", type=int, default=49, show_default=True,
+              help="grid of the relaxation for --seeds relax")
+@click.option("--relax-mus", type=int, default=4, show_default=True,
+              help="frontier weights of the relaxation for --seeds relax (seeds per direction)")
 @click.option("--nodes", type=int, default=48, show_default=True, help="time nodes per stroke")
 @click.option("--workers", type=int, default=None,
               help="local processes  [default: the number of CPUs]")
@@ -86,8 +94,9 @@ def _problem(model, params, objective, cost, distance, speed, period, polygon) -
 @click.option("--progress/--no-progress", default=True, show_default=True,
               help="progress bar on stderr")
 @click.option("--json", "as_json", is_flag=True, help="print one JSON object")
-def optimize(model, params, objective, cost, distance, speed, period, starts, nodes, workers,
-             seed, max_iter, polygon, scheduler, out, progress, as_json) -> None:
+def optimize(model, params, objective, cost, distance, speed, period, starts, seeds_from,
+             relax_grid, relax_mus, nodes, workers, seed, max_iter, polygon, scheduler, out,
+             progress, as_json) -> None:
     """Multistart scan for the optimal stroke: optimise from random initial ellipses,
     cluster the local minima, write the best stroke and the ranked minima."""
     from geoflap.multistart import minima_record, scan
@@ -105,10 +114,25 @@ def optimize(model, params, objective, cost, distance, speed, period, starts, no
         _fail(f"--out must be a folder, but {str(out)!r} is a file")
     problem = _problem(model, params, objective, cost, distance, speed, period,
                        _polygon(polygon))
+    initial = None
+    if seeds_from == "relax":
+        from geoflap.relax import seeds as relax_seeds
+
+        _at_least(relax_grid, "--relax-grid", 9, "grid points of the relaxation")
+        _at_least(relax_mus, "--relax-mus", 1, "frontier weights of the relaxation")
+        try:
+            initial = relax_seeds(model, problem.polygon, relax_grid, "metric", relax_mus,
+                                  params, n=max(nodes, 64))
+        except ValueError as exc:
+            raise click.ClickException(f"--seeds relax: {exc}") from None
+        if not initial:
+            raise click.ClickException("--seeds relax: the relaxation gave no seed")
+        starts = len(initial)
     try:
         out.mkdir(parents=True, exist_ok=True)
         result = scan(problem, starts=starts, nodes=nodes, seed=seed, workers=workers,
-                      out=out, scheduler=scheduler, progress=progress, max_iter=max_iter)
+                      out=out, scheduler=scheduler, progress=progress, max_iter=max_iter,
+                      initial=initial)
     except (ValueError, ImportError, ConnectionError, OSError) as exc:
         raise click.ClickException(str(exc)) from None
     best = result.best

@@ -31,6 +31,7 @@ reflected, reflected and reversed; ``D`` of either sign).
 from __future__ import annotations
 
 import dataclasses
+import hashlib
 import json
 import math
 import numbers
@@ -440,8 +441,12 @@ def scan(
     max_iter: int = 200,
     value_rtol: float = 1e-3,
     shape_tol: float = 0.05,
+    initial: Sequence[Stroke] | None = None,
 ) -> ScanResult:
     """Optimise ``problem`` from ``starts`` initial ellipses and cluster the local minima.
+
+    ``initial``: given strokes to start from instead of the random ellipses (e.g. the convex
+    relaxation's seeds, :func:`geoflap.relax.seeds`); ``starts`` is then ignored.
 
     ``nodes``: time nodes of every stroke; ``seed``: the initial ellipses
     (:func:`initial_strokes`); ``workers``: local processes (default ``os.cpu_count()``; 1
@@ -468,8 +473,17 @@ def scan(
         _dask()  # fail before any work when Dask is missing
     else:
         workers = (os.cpu_count() or 1) if workers is None else _check_int(workers, "workers", 1)
-    initial = initial_strokes(problem, starts, seed, nodes)
     settings = _settings(problem, nodes, max_iter)
+    if initial is None:
+        initial = initial_strokes(problem, starts, seed, nodes)
+    else:
+        if len(initial) == 0:
+            raise ValueError("initial must hold at least one stroke, got none")
+        initial = [s if s.n == nodes else s.resampled(nodes) for s in initial]
+        # given starts: a saved folder is reused only for the very same initial strokes
+        digest = hashlib.sha256(b"".join(np.ascontiguousarray(s.samples).tobytes()
+                                         for s in initial)).hexdigest()
+        settings["initial_sha256"] = digest
     folder = None if out is None else Path(out)
     done: dict[int, StartResult] = {}
     if folder is not None:

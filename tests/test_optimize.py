@@ -193,3 +193,14 @@ def test_bad_starts_are_named():
     flat = np.stack([0.5 * np.sin(2 * np.pi * t), 0.2 * np.sin(2 * np.pi * t)], -1)
     with pytest.raises(ValueError, match="zero displacement"):
         optimize_stroke(Problem(), flat)
+
+
+@pytest.mark.parametrize("cost, power", [("torque", 3), ("energy", 1)])
+def test_speed_objective_loop_does_not_depend_on_the_speed(cost, power):
+    """T = D/U gives C/D = U^3 W_1/D^4 (torque) or U E_1/D^2 (energy): U only scales it."""
+    start = Stroke.ellipse([0.4, 0.3], [0.6, 0.4], n=16)
+    a = optimize_stroke(Problem(objective="speed", cost=cost, speed=1.0), start, max_iter=40)
+    b = optimize_stroke(Problem(objective="speed", cost=cost, speed=2.5), start, max_iter=40)
+    np.testing.assert_allclose(b.stroke.samples, a.stroke.samples, atol=1e-9)
+    assert b.value == pytest.approx(2.5**power * a.value, rel=1e-9)
+    assert b.stroke.period == pytest.approx(a.stroke.period / 2.5, rel=1e-12)  # T = D/U

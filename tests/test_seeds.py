@@ -1,0 +1,26 @@
+"""``geoflap optimize --seeds relax``: the relaxation's regions as initial strokes."""
+
+from __future__ import annotations
+
+import json
+
+import pytest
+from click.testing import CliRunner
+
+from geoflap.cli import main
+from geoflap.relax import seeds
+
+
+@pytest.mark.slow
+def test_optimize_from_relaxation_seeds(tmp_path):
+    initial = seeds("flapper4", grid=13, metric="metric", mus=1, n=64, refine=0)
+    assert initial, "the relaxation gave no seed"
+    r = CliRunner().invoke(main, [
+        "optimize", "--seeds", "relax", "--relax-grid", "13", "--relax-mus", "1",
+        "--cost", "energy", "--nodes", "16", "--max-iter", "20", "--workers", "1",
+        "--no-progress", "--out", str(tmp_path), "--json"], catch_exceptions=False)
+    assert r.exit_code == 0, r.output
+    out = json.loads(r.output.strip().splitlines()[-1])
+    assert out["objective"] == "speed" and out["value"] > 0
+    starts = sorted((tmp_path / "starts").glob("*.json"))
+    assert len(starts) >= 1
