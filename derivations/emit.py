@@ -177,6 +177,19 @@ def module_text(spec: ModelSpec, frame: str) -> str:
             half,
         ),
     ]
+    parts.append(
+        _function(
+            "inertia_blocks_with_d1",
+            args,
+            [("I_loc", loc, (k, k)), ("I_cpl", cpl, (k, 2)), ("I_shp", shp, (2, 2)),
+             ("dI_loc", _derivative(loc, 1, half), (2, k, k)),
+             ("dI_cpl", _derivative(cpl, 1, half), (2, k, 2)),
+             ("dI_shp", _derivative(shp, 1, half), (2, 2, 2))],
+            "inertia_blocks and inertia_blocks_d1 in one pass (shared subexpressions). "
+            + doc_args,
+            half,
+        )
+    )
     placed = link_placements(spec, frame)
     poses = sp.Matrix([[pl.phi, pl.p[0], pl.p[1]] for pl in placed])
     pose_args = (*THETA, link.l)

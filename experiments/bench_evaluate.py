@@ -3,8 +3,9 @@
     python experiments/bench_evaluate.py [--strokes 10000] [--workers 2]
 
 Rows, measured in one run on the same strokes:
-  * batched geoflap (one call for all strokes), in one process and over ``--workers``
-    processes (the batch split in equal parts);
+  * batched geoflap (one call for all strokes) on one thread, on ``--workers`` threads
+    (``evaluate(..., workers=)``), and over ``--workers`` processes (the batch pickled to
+    each in equal parts);
   * a plain per-stroke Python loop over the same function (on a subset, scaled);
   * the same batched algebra fed by ``sympy.lambdify`` of the unsimplified (expanded, not
     reduced) inertia blocks and their ``sympy.diff`` derivatives (on a subset, scaled).
@@ -27,9 +28,9 @@ from geoflap.efficiency import evaluate
 from geoflap.models import get_model
 
 
-def batched(strokes: np.ndarray, model="flapper4") -> np.ndarray:
+def batched(strokes: np.ndarray, model="flapper4", workers: int = 1) -> np.ndarray:
     """One vectorised call for the whole batch (evaluate blocks it internally)."""
-    return evaluate(model, strokes, rotation=False).delta
+    return evaluate(model, strokes, rotation=False, workers=workers).delta
 
 
 def lambdified_model():
@@ -89,6 +90,11 @@ def main() -> None:
     delta = batched(strokes)
     t_batch = time.perf_counter() - t0
 
+    t0 = time.perf_counter()
+    delta_thr = batched(strokes, workers=args.workers)
+    t_thr = time.perf_counter() - t0
+    assert np.array_equal(delta_thr, delta)
+
     parts = np.array_split(strokes, args.workers)
     with ProcessPoolExecutor(args.workers) as pool:
         list(pool.map(batched, [s[:10] for s in parts]))  # start the workers
@@ -112,11 +118,12 @@ def main() -> None:
     n = args.strokes
     print(f"delta for {n} strokes x {strokes.shape[1]} samples (flapper4, paper parameters)")
     print(f"{'method':<44}{'time (s)':>10}{'strokes/s':>12}{'ratio':>9}")
-    rows = [("batched, 1 process", t_batch), (f"batched, {args.workers} processes", t_par),
+    rows = [("batched, 1 thread", t_batch), (f"batched, {args.workers} threads (workers=)", t_thr),
+            (f"batched, {args.workers} processes (data pickled)", t_par),
             ("per-stroke Python loop (scaled)", t_loop),
             ("sympy.lambdify unsimplified, batched (scaled)", t_lam)]
     for name, t in rows:
-        print(f"{name:<44}{t:>10.3f}{n / t:>12.0f}{t / t_par:>9.1f}")
+        print(f"{name:<44}{t:>10.3f}{n / t:>12.0f}{t / t_thr:>9.1f}")
     print(f"lambdify agrees with generated code to {err_lam:.1e} relative; "
           f"goal: >= 20,000 strokes/s on 2 cores")
 

@@ -357,7 +357,11 @@ class Polygon:
         violated edge line (0 inside). It is the Euclidean distance to the polygon where one
         inequality is violated, and a lower bound on it near a vertex."""
         t = as_shapes(theta)
-        return np.maximum(np.max(_lhs(self.G, t) - self.h, axis=-1), 0.0)
+        # one edge at a time: no (..., m) temporary (this runs on every sample of a batch)
+        out = np.zeros(t.shape[:-1])
+        for (g1, g2), hi in zip(self.G, self.h, strict=True):
+            np.maximum(out, t[..., 0] * g1 + t[..., 1] * g2 - hi, out=out)
+        return out
 
     def margin(self, theta) -> np.ndarray:
         """``(...,)``: ``min_i (h - G theta)_i``; inside, the Euclidean distance to the

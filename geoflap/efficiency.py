@@ -16,6 +16,7 @@ its ``delta`` is ``inf`` and the ``degenerate`` flag says so.
 
 from __future__ import annotations
 
+from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass
 
 import numpy as np
@@ -80,8 +81,12 @@ def _abelian_costs(fr, th: np.ndarray, T: np.ndarray, params: LinkParams):
     vel0 = np.fft.irfft(spec * d1[:, None], n=n, axis=-2)  # d/dt at period 1
     acc0 = np.fft.irfft(spec * (d1 * d1)[:, None], n=n, axis=-2)
     args = (th[..., 0], th[..., 1], *params.symbols())
-    loc, cpl, shp = fr.module.inertia_blocks(*args)
-    dloc, dcpl, dshp = fr.module.inertia_blocks_d1(*args)
+    both = getattr(fr.module, "inertia_blocks_with_d1", None)  # generated modules have it
+    if both is not None:
+        loc, cpl, shp, dloc, dcpl, dshp = both(*args)
+    else:
+        loc, cpl, shp = fr.module.inertia_blocks(*args)
+        dloc, dcpl, dshp = fr.module.inertia_blocks_d1(*args)
     Q = loc[..., 0, 0]
     P1, P2 = cpl[..., 0, 0], cpl[..., 0, 1]
     S11, S12, S22 = shp[..., 0, 0], shp[..., 0, 1], shp[..., 1, 1]
@@ -128,8 +133,12 @@ def evaluate(
     polygon: Polygon | None = None,
     torque_method: str = "continuous",
     rotation: bool = True,
+    workers: int = 1,
 ) -> Efficiency:
     """Evaluate ``D, W, E, delta``, rotation and admissibility of strokes (..., N, 2).
+
+    Large batches run in cache-sized blocks; ``workers > 1`` runs the blocks on that many
+    threads (NumPy releases the GIL in its kernels, so the batch is shared, not copied).
 
     One evaluation of the connection and metric at the samples serves ``D``, ``W`` and ``E``
     (in the model's forward frame). ``rotation=False`` skips the net rotation (reported as
@@ -141,10 +150,21 @@ def evaluate(
     T = np.broadcast_to(_period(period), th.shape[:-2])
     per_block = max(1, BLOCK_SAMPLES // th.shape[-2])
     batch = int(np.prod(th.shape[:-2]))
+    if not isinstance(workers, int) or workers < 1:
+        raise ValueError(f"workers must be an integer >= 1, got {workers!r}")
     if batch > per_block:
         flat, Tf = th.reshape(batch, *th.shape[-2:]), T.reshape(batch)
-        parts = [evaluate(m, flat[i:i + per_block], Tf[i:i + per_block], params, poly,
-                          torque_method, rotation) for i in range(0, batch, per_block)]
+
+        def block(i: int) -> Efficiency:
+            return evaluate(m, flat[i:i + per_block], Tf[i:i + per_block], params, poly,
+                            torque_method, rotation)
+
+        starts = range(0, batch, per_block)
+        if workers == 1:
+            parts = [block(i) for i in starts]
+        else:
+            with ThreadPoolExecutor(workers) as pool:
+                parts = list(pool.map(block, starts))
         return Efficiency(**{
             key: np.concatenate([getattr(p, key) for p in parts]).reshape(th.shape[:-2])
             for key in Efficiency.__dataclass_fields__})

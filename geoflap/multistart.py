@@ -480,6 +480,7 @@ def scan(
         if len(initial) == 0:
             raise ValueError("initial must hold at least one stroke, got none")
         initial = [s if s.n == nodes else s.resampled(nodes) for s in initial]
+        starts = len(initial)
         # given starts: a saved folder is reused only for the very same initial strokes
         digest = hashlib.sha256(b"".join(np.ascontiguousarray(s.samples).tobytes()
                                          for s in initial)).hexdigest()

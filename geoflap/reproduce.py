@@ -144,6 +144,7 @@ def run(out: Path, settings: Settings = Settings(), workers: int | None = None,
                              out=out / "distance", progress=progress,
                              max_iter=settings.max_iter)
     report["objectives"] = {}
+    report["distance_target"] = problems["distance"].distance
     best_strokes = {}
     for name, sc in scans.items():
         if sc.best is None:
@@ -281,9 +282,13 @@ def markdown(rep: dict) -> str:
     for name, o in ob.items():
         lines += [f"### Ranked local minima, {name}", "",
                   "| rank | value | D | members | status |", "|---|---|---|---|---|"]
+        target = rep.get("distance_target") if name == "distance" else None
         for k, mn in enumerate(o["minima"], 1):
+            note = ""
+            if target and abs(mn["D"] / target - 1) > 0.01:
+                note = f" (misses D0 = {target:.4g}: not a solution)"
             lines.append(f"| {k} | {mn['value']:.6g} | {mn['D']:.5f} | {mn['members']} | "
-                         f"{mn['status']} |")
+                         f"{mn['status']}{note} |")
         lines.append("")
     lines += ["## Convergence in the number of time nodes (speed objective)", "",
               "| N | discrete | continuous | D | status |", "|---|---|---|---|---|"]

@@ -24,3 +24,18 @@ def test_optimize_from_relaxation_seeds(tmp_path):
     assert out["objective"] == "speed" and out["value"] > 0
     starts = sorted((tmp_path / "starts").glob("*.json"))
     assert len(starts) >= 1
+
+
+def test_scan_from_given_initial_strokes_runs_exactly_those():
+    from geoflap.multistart import scan
+    from geoflap.optimize import Problem
+    from geoflap.stroke import Stroke
+
+    given = [Stroke.ellipse([0.4, 0.3], [0.5, 0.3], n=16),
+             Stroke.ellipse([-0.4, 1.0], [0.3, -0.2], n=16),
+             Stroke.ellipse([0.2, -1.2], [0.4, 0.4], n=16)]
+    res = scan(Problem(cost="energy"), nodes=16, workers=1, progress=False, max_iter=10,
+               initial=given)
+    assert len(res.results) == 3
+    for r, s in zip(res.results, given, strict=True):
+        assert abs(r.initial.samples - s.samples).max() < 1e-12

@@ -157,3 +157,25 @@ def test_free_motion_energy_does_not_drift():
 def test_bad_input_is_named(call, match):
     with pytest.raises(ValueError, match=match):
         call()
+
+
+def test_blocked_and_threaded_batches_equal_one_block():
+    """Large batches are split into cache-sized blocks, optionally on threads."""
+    import geoflap.efficiency as ef
+
+    rng = np.random.default_rng(2)
+    n = 40
+    batch = np.stack([ellipse_samples(*rng.uniform(-0.5, 0.5, 2), *rng.uniform(0.2, 0.6, 2),
+                                      n=n) for _ in range(7)])
+    whole = evaluate("flapper4", batch, 1.3)
+    old = ef.BLOCK_SAMPLES
+    try:
+        ef.BLOCK_SAMPLES = 2 * n  # blocks of two strokes
+        for workers in (1, 3):
+            parts = evaluate("flapper4", batch, 1.3, workers=workers)
+            for key in ("D", "W", "E", "delta", "admissible"):
+                np.testing.assert_array_equal(getattr(parts, key), getattr(whole, key))
+    finally:
+        ef.BLOCK_SAMPLES = old
+    with pytest.raises(ValueError, match="workers must be an integer >= 1, got 0"):
+        evaluate("flapper4", batch, workers=0)

@@ -1,9 +1,9 @@
 """Generated model code. DO NOT EDIT: regenerate with `geoflap derive`.
 
-Source: derivations/*.py, sha256 14ad4d2682af819316d10ed25be252831954772e9ff5ed0896f3d9ba7288573f
+Source: derivations/*.py, sha256 bf72dce9434982696d6be926437244b54a1cc277f1de2660e2ead0aa1609796a
 """
 
-SOURCE_SHA256 = '14ad4d2682af819316d10ed25be252831954772e9ff5ed0896f3d9ba7288573f'
+SOURCE_SHA256 = 'bf72dce9434982696d6be926437244b54a1cc277f1de2660e2ead0aa1609796a'
 
 #: (model, frame) -> module name in this package
 MODULES = {

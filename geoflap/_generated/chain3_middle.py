@@ -3,7 +3,7 @@
 DO NOT EDIT. Regenerate with `geoflap derive`; `geoflap derive --check` fails when
 this file is stale.
 
-Source: derivations/*.py, sha256 14ad4d2682af819316d10ed25be252831954772e9ff5ed0896f3d9ba7288573f
+Source: derivations/*.py, sha256 bf72dce9434982696d6be926437244b54a1cc277f1de2660e2ead0aa1609796a
 Group rows: x, y, beta; shape variables: alpha1, alpha2 (arguments theta1, theta2).
 Inertia blocks are polynomials in c1, s1 = cos, sin(theta1) and c2, s2 = cos, sin(theta2).
 """
@@ -15,7 +15,7 @@ FRAME = 'middle'
 GROUP_ROWS = ('x', 'y', 'beta')
 N_LINKS = 3
 POINTS = ('middle_centre',)
-SOURCE_SHA256 = '14ad4d2682af819316d10ed25be252831954772e9ff5ed0896f3d9ba7288573f'
+SOURCE_SHA256 = 'bf72dce9434982696d6be926437244b54a1cc277f1de2660e2ead0aa1609796a'
 
 
 def _as_arrays(*args):
@@ -267,6 +267,116 @@ def inertia_blocks_d2(theta1, theta2, J, m1, m2, l):
     ddI_shp[..., 1, 1, 1, 0] = 0
     ddI_shp[..., 1, 1, 1, 1] = 0
     return ddI_loc, ddI_cpl, ddI_shp
+
+
+def inertia_blocks_with_d1(theta1, theta2, J, m1, m2, l):
+    """inertia_blocks and inertia_blocks_d1 in one pass (shared subexpressions). Arguments: theta1, theta2 (rad, arrays broadcast together), J, m1, m2, l."""
+    theta1, theta2, J, m1, m2, l, = _as_arrays(theta1, theta2, J, m1, m2, l)
+    _shape = np.broadcast_shapes(theta1.shape, theta2.shape, J.shape, m1.shape, m2.shape, l.shape)
+    c1, s1 = np.cos(theta1), np.sin(theta1)
+    c2, s2 = np.cos(theta2), np.sin(theta2)
+    x0 = 2*m2
+    x1 = c1**2
+    x2 = m1 - m2
+    x3 = c2**2
+    x4 = -x2
+    x5 = c1*s1
+    x6 = c2*s2
+    x7 = x2*x6 + x4*x5
+    x8 = l*m2
+    x9 = s1*x8
+    x10 = -x9
+    x11 = -s2*x8
+    x12 = l*m1
+    x13 = x12 - x8
+    x14 = x10 + x11 + x13*x5 + x13*x6
+    x15 = 2*m1
+    x16 = c2*x8
+    x17 = c1*x8
+    x18 = -x17
+    x19 = x1*x13 - x13*x3 + x16 + x18
+    x20 = l**2
+    x21 = x15*x20
+    x22 = x0*x20
+    x23 = m2*x20
+    x24 = -m1*x20 + x23
+    x25 = J + x23
+    x26 = -2*m2 + x15
+    x27 = -x26
+    x28 = x1*x27 + x2
+    x29 = -l*x0 + 2*x12
+    x30 = -x12 + x8
+    x31 = x1*x29 + x18 + x30
+    x32 = -x29*x5 + x9
+    x33 = x21 - x22
+    x34 = -m1 + m2 + x26*x3
+    x35 = -x16
+    x36 = x29*x3 + x30 + x35
+    x37 = x11 + x29*x6
+    I_loc = np.empty(_shape + (3, 3))
+    I_loc[..., 0, 0] = m1 + x0 + x1*x2 + x2*x3
+    I_loc[..., 0, 1] = x7
+    I_loc[..., 0, 2] = x14
+    I_loc[..., 1, 0] = x7
+    I_loc[..., 1, 1] = m2 + x1*x4 + x15 + x3*x4
+    I_loc[..., 1, 2] = x19
+    I_loc[..., 2, 0] = x14
+    I_loc[..., 2, 1] = x19
+    I_loc[..., 2, 2] = 3*J + c1*x22 + c2*x22 + x1*x24 + x21 + x22 + x24*x3
+    I_cpl = np.empty(_shape + (3, 2))
+    I_cpl[..., 0, 0] = x9
+    I_cpl[..., 0, 1] = x11
+    I_cpl[..., 1, 0] = x17
+    I_cpl[..., 1, 1] = x16
+    I_cpl[..., 2, 0] = -c1*x23 - x25
+    I_cpl[..., 2, 1] = c2*x23 + x25
+    I_shp = np.empty(_shape + (2, 2))
+    I_shp[..., 0, 0] = x25
+    I_shp[..., 0, 1] = 0
+    I_shp[..., 1, 0] = 0
+    I_shp[..., 1, 1] = x25
+    dI_loc = np.empty(_shape + (2, 3, 3))
+    dI_loc[..., 0, 0, 0] = x27*x5
+    dI_loc[..., 0, 0, 1] = x28
+    dI_loc[..., 0, 0, 2] = x31
+    dI_loc[..., 0, 1, 0] = x28
+    dI_loc[..., 0, 1, 1] = x26*x5
+    dI_loc[..., 0, 1, 2] = x32
+    dI_loc[..., 0, 2, 0] = x31
+    dI_loc[..., 0, 2, 1] = x32
+    dI_loc[..., 0, 2, 2] = -s1*x22 + x33*x5
+    dI_loc[..., 1, 0, 0] = x27*x6
+    dI_loc[..., 1, 0, 1] = x34
+    dI_loc[..., 1, 0, 2] = x36
+    dI_loc[..., 1, 1, 0] = x34
+    dI_loc[..., 1, 1, 1] = x26*x6
+    dI_loc[..., 1, 1, 2] = x37
+    dI_loc[..., 1, 2, 0] = x36
+    dI_loc[..., 1, 2, 1] = x37
+    dI_loc[..., 1, 2, 2] = -s2*x22 + x33*x6
+    dI_cpl = np.empty(_shape + (2, 3, 2))
+    dI_cpl[..., 0, 0, 0] = x17
+    dI_cpl[..., 0, 0, 1] = 0
+    dI_cpl[..., 0, 1, 0] = x10
+    dI_cpl[..., 0, 1, 1] = 0
+    dI_cpl[..., 0, 2, 0] = s1*x23
+    dI_cpl[..., 0, 2, 1] = 0
+    dI_cpl[..., 1, 0, 0] = 0
+    dI_cpl[..., 1, 0, 1] = x35
+    dI_cpl[..., 1, 1, 0] = 0
+    dI_cpl[..., 1, 1, 1] = x11
+    dI_cpl[..., 1, 2, 0] = 0
+    dI_cpl[..., 1, 2, 1] = -s2*x23
+    dI_shp = np.empty(_shape + (2, 2, 2))
+    dI_shp[..., 0, 0, 0] = 0
+    dI_shp[..., 0, 0, 1] = 0
+    dI_shp[..., 0, 1, 0] = 0
+    dI_shp[..., 0, 1, 1] = 0
+    dI_shp[..., 1, 0, 0] = 0
+    dI_shp[..., 1, 0, 1] = 0
+    dI_shp[..., 1, 1, 0] = 0
+    dI_shp[..., 1, 1, 1] = 0
+    return I_loc, I_cpl, I_shp, dI_loc, dI_cpl, dI_shp
 
 
 def link_poses(theta1, theta2, l):

@@ -3,7 +3,7 @@
 DO NOT EDIT. Regenerate with `geoflap derive`; `geoflap derive --check` fails when
 this file is stale.
 
-Source: derivations/*.py, sha256 14ad4d2682af819316d10ed25be252831954772e9ff5ed0896f3d9ba7288573f
+Source: derivations/*.py, sha256 bf72dce9434982696d6be926437244b54a1cc277f1de2660e2ead0aa1609796a
 Group rows: x, y, beta; shape variables: theta1, theta2 (arguments theta1, theta2).
 Inertia blocks are polynomials in c1, s1 = cos, sin(theta1) and c2, s2 = cos, sin(theta2).
 """
@@ -15,7 +15,7 @@ FRAME = 'link3'
 GROUP_ROWS = ('x', 'y', 'beta')
 N_LINKS = 4
 POINTS = ('middle_joint',)
-SOURCE_SHA256 = '14ad4d2682af819316d10ed25be252831954772e9ff5ed0896f3d9ba7288573f'
+SOURCE_SHA256 = 'bf72dce9434982696d6be926437244b54a1cc277f1de2660e2ead0aa1609796a'
 
 
 def _as_arrays(*args):
@@ -430,6 +430,182 @@ def inertia_blocks_d2(theta1, theta2, J, m1, m2, l):
     ddI_shp[..., 1, 1, 1, 0] = 0
     ddI_shp[..., 1, 1, 1, 1] = 0
     return ddI_loc, ddI_cpl, ddI_shp
+
+
+def inertia_blocks_with_d1(theta1, theta2, J, m1, m2, l):
+    """inertia_blocks and inertia_blocks_d1 in one pass (shared subexpressions). Arguments: theta1, theta2 (rad, arrays broadcast together), J, m1, m2, l."""
+    theta1, theta2, J, m1, m2, l, = _as_arrays(theta1, theta2, J, m1, m2, l)
+    _shape = np.broadcast_shapes(theta1.shape, theta2.shape, J.shape, m1.shape, m2.shape, l.shape)
+    c1, s1 = np.cos(theta1), np.sin(theta1)
+    c2, s2 = np.cos(theta2), np.sin(theta2)
+    x0 = c1**2
+    x1 = c2**2
+    x2 = 2*m1
+    x3 = 2*m2
+    x4 = x2 - x3
+    x5 = x1*x4
+    x6 = c1*s1
+    x7 = -x4
+    x8 = c2*s2
+    x9 = x7*x8
+    x10 = x2 + x3
+    x11 = x4*x6
+    x12 = x6*x7
+    x13 = c2*x0
+    x14 = s2*x13
+    x15 = x1*x12 + x11 + x14*x7
+    x16 = l*m2
+    x17 = s1*x16
+    x18 = -x17
+    x19 = l*x2
+    x20 = -l*x3 + x19
+    x21 = x20*x6
+    x22 = s2*x20
+    x23 = x0*x22
+    x24 = x16 + x19
+    x25 = -x24
+    x26 = c2*x20
+    x27 = c1*x16
+    x28 = s2*x27
+    x29 = c2*x17
+    x30 = -x28 - x29
+    x31 = s2*x25 + x23 + x26*x6 + x30
+    x32 = c2*x23 + x1*x21 + x18 + x31
+    x33 = x0*x1
+    x34 = -x20
+    x35 = c2*x34
+    x36 = s2*x6
+    x37 = s2*x17
+    x38 = c2*x27
+    x39 = x37 - x38
+    x40 = x27 + x39
+    x41 = x0*x34
+    x42 = s2*x34
+    x43 = c2*x25 + x0*x26 + x41 + x42*x6
+    x44 = -x16 + x20*x33 + x35*x36 + x40 + x43
+    x45 = l**2
+    x46 = m1*x45
+    x47 = m2*x45
+    x48 = 4*x47
+    x49 = c1*x47
+    x50 = x3*x45
+    x51 = c1*x50
+    x52 = s1*x50
+    x53 = 4*m1
+    x54 = x45*x53
+    x55 = x50 + x54
+    x56 = -4*m2*x45 + x54
+    x57 = -x56
+    x58 = x0*x57
+    x59 = x2*x45
+    x60 = -x50 + x59
+    x61 = s2*x60
+    x62 = c2*x6
+    x63 = -x60
+    x64 = x28 + x29
+    x65 = x18 + x64
+    x66 = s2*x24 + s2*x41 + x35*x6 + x64
+    x67 = -x37 + x38
+    x68 = c2*x24 + c2*x41 + x22*x6 + x67
+    x69 = c2*x49 - m2*s1*s2*x45
+    x70 = x47 + x59
+    x71 = 2*J
+    x72 = c1*x48 + x55 + x71
+    x73 = J + x47 + x51
+    x74 = -4*m2 + x53
+    x75 = -x74
+    x76 = x1*x6
+    x77 = x14*x75 + x75*x76
+    x78 = x0*x74
+    x79 = x6*x8
+    x80 = x33*x75 + x74*x79
+    x81 = -x2 + x3 + x5 + x78 + x80
+    x82 = l*x53 - 4*x16
+    x83 = -x82
+    x84 = x33*x82 + x39 + x79*x83
+    x85 = x1*x34 + x13*x82 - x27 + x35 + x36*x83 + x84
+    x86 = x74*x76 + x78*x8
+    x87 = x6*x82
+    x88 = s2*x0
+    x89 = x13*x83
+    x90 = s2*x89 + x76*x83
+    x91 = c2*x22 + x22 + x62*x83 + x65 + x83*x88 + x87 + x90
+    x92 = 8*x46 - 8*x47
+    x93 = x6*x92
+    x94 = s1*x47
+    x95 = x0*x56
+    x96 = -c2*x52 - s2*x51 + x56*x76 + x8*x95
+    x97 = x0*x4 + x80
+    x98 = x43 + x84
+    x99 = x21 + x66 + x90
+    x100 = x6*x63
+    x101 = c2*x94 + s2*x49
+    x102 = s1*x48
+    x103 = -x52
+    I_loc = np.empty(_shape + (3, 3))
+    I_loc[..., 0, 0] = x0*x5 + x10 + x6*x9
+    I_loc[..., 0, 1] = x15
+    I_loc[..., 0, 2] = x32
+    I_loc[..., 1, 0] = x15
+    I_loc[..., 1, 1] = x10 + x11*x8 + x33*x7
+    I_loc[..., 1, 2] = x44
+    I_loc[..., 2, 0] = x32
+    I_loc[..., 2, 1] = x44
+    I_loc[..., 2, 2] = 4*J + c2*x51 + c2*x55 + c2*x58 - s2*x52 + x33*x63 + x36*x56 + 6*x46 + x48 + 6*x49 + x58 + x61*x62
+    I_cpl = np.empty(_shape + (3, 2))
+    I_cpl[..., 0, 0] = x65
+    I_cpl[..., 0, 1] = x66
+    I_cpl[..., 1, 0] = x27 + x67
+    I_cpl[..., 1, 1] = x68
+    I_cpl[..., 2, 0] = -x49 - x69
+    I_cpl[..., 2, 1] = c1*s1*s2*x63 + c2*x0*x60 - c2*x70 + x0*x56 - x69 - x72
+    I_shp = np.empty(_shape + (2, 2))
+    I_shp[..., 0, 0] = x50 + x71
+    I_shp[..., 0, 1] = x73
+    I_shp[..., 1, 0] = x73
+    I_shp[..., 1, 1] = x58 + x72
+    dI_loc = np.empty(_shape + (2, 3, 3))
+    dI_loc[..., 0, 0, 0] = x4*x8 + x77
+    dI_loc[..., 0, 0, 1] = x81
+    dI_loc[..., 0, 0, 2] = x85
+    dI_loc[..., 0, 1, 0] = x81
+    dI_loc[..., 0, 1, 1] = x86 + x9
+    dI_loc[..., 0, 1, 2] = x91
+    dI_loc[..., 0, 2, 0] = x85
+    dI_loc[..., 0, 2, 1] = x91
+    dI_loc[..., 0, 2, 2] = c2*x93 + s2*x57 + x63*x8 + x88*x92 + x93 - 6*x94 + x96
+    dI_loc[..., 1, 0, 0] = x11 + x77
+    dI_loc[..., 1, 0, 1] = x97
+    dI_loc[..., 1, 0, 2] = x98
+    dI_loc[..., 1, 1, 0] = x97
+    dI_loc[..., 1, 1, 1] = x12 + x86
+    dI_loc[..., 1, 1, 2] = x99
+    dI_loc[..., 1, 2, 0] = x98
+    dI_loc[..., 1, 2, 1] = x99
+    dI_loc[..., 1, 2, 2] = -s2*x55 + s2*x95 + x100 + x56*x62 + x96
+    dI_cpl = np.empty(_shape + (2, 3, 2))
+    dI_cpl[..., 0, 0, 0] = -x40
+    dI_cpl[..., 0, 0, 1] = s2*x87 + x26 + x67 + x89
+    dI_cpl[..., 0, 1, 0] = -x17 - x64
+    dI_cpl[..., 0, 1, 1] = c2*x87 + x30 + x42 + x82*x88
+    dI_cpl[..., 0, 2, 0] = x101 + x94
+    dI_cpl[..., 0, 2, 1] = s2*x58 + x101 + x102 + x57*x62 - x6*x92 + x61
+    dI_cpl[..., 1, 0, 0] = x67
+    dI_cpl[..., 1, 0, 1] = x68
+    dI_cpl[..., 1, 1, 0] = -x64
+    dI_cpl[..., 1, 1, 1] = x31
+    dI_cpl[..., 1, 2, 0] = x101
+    dI_cpl[..., 1, 2, 1] = c2*x100 + s2*x70 + x101 + x63*x88
+    dI_shp = np.empty(_shape + (2, 2, 2))
+    dI_shp[..., 0, 0, 0] = 0
+    dI_shp[..., 0, 0, 1] = x103
+    dI_shp[..., 0, 1, 0] = x103
+    dI_shp[..., 0, 1, 1] = -x102 + x93
+    dI_shp[..., 1, 0, 0] = 0
+    dI_shp[..., 1, 0, 1] = 0
+    dI_shp[..., 1, 1, 0] = 0
+    dI_shp[..., 1, 1, 1] = 0
+    return I_loc, I_cpl, I_shp, dI_loc, dI_cpl, dI_shp
 
 
 def link_poses(theta1, theta2, l):

@@ -3,7 +3,7 @@
 DO NOT EDIT. Regenerate with `geoflap derive`; `geoflap derive --check` fails when
 this file is stale.
 
-Source: derivations/*.py, sha256 14ad4d2682af819316d10ed25be252831954772e9ff5ed0896f3d9ba7288573f
+Source: derivations/*.py, sha256 bf72dce9434982696d6be926437244b54a1cc277f1de2660e2ead0aa1609796a
 Group rows: y; shape variables: theta1, theta2 (arguments theta1, theta2).
 Inertia blocks are polynomials in c1, s1 = cos, sin(theta1) and c2, s2 = cos, sin(theta2/2).
 """
@@ -15,7 +15,7 @@ FRAME = 'middle'
 GROUP_ROWS = ('y',)
 N_LINKS = 4
 POINTS = ('middle_joint',)
-SOURCE_SHA256 = '14ad4d2682af819316d10ed25be252831954772e9ff5ed0896f3d9ba7288573f'
+SOURCE_SHA256 = 'bf72dce9434982696d6be926437244b54a1cc277f1de2660e2ead0aa1609796a'
 
 
 def _as_arrays(*args):
@@ -181,6 +181,79 @@ def inertia_blocks_d2(theta1, theta2, J, m1, m2, l):
     ddI_shp[..., 1, 1, 1, 0] = 0
     ddI_shp[..., 1, 1, 1, 1] = 0
     return ddI_loc, ddI_cpl, ddI_shp
+
+
+def inertia_blocks_with_d1(theta1, theta2, J, m1, m2, l):
+    """inertia_blocks and inertia_blocks_d1 in one pass (shared subexpressions). Arguments: theta1, theta2 (rad, arrays broadcast together), J, m1, m2, l."""
+    theta1, theta2, J, m1, m2, l, = _as_arrays(theta1, theta2, J, m1, m2, l)
+    _shape = np.broadcast_shapes(theta1.shape, theta2.shape, J.shape, m1.shape, m2.shape, l.shape)
+    c1, s1 = np.cos(theta1), np.sin(theta1)
+    c2, s2 = np.cos(0.5 * theta2), np.sin(0.5 * theta2)
+    x0 = 2*m1
+    x1 = 2*m2
+    x2 = c1**2
+    x3 = x0 - x1
+    x4 = 4*m1
+    x5 = -4*m2 + x4
+    x6 = c1*s1
+    x7 = c2*s2
+    x8 = c2**2
+    x9 = -x5
+    x10 = l*x1
+    x11 = c2*x10
+    x12 = s2*x10
+    x13 = l*m2
+    x14 = c1*x13
+    x15 = s1*x13
+    x16 = l*x0
+    x17 = -2*l*m2 + x16
+    x18 = -x17
+    x19 = c2*x2
+    x20 = l**2
+    x21 = x1*x20
+    x22 = J + c1*x21 + m2*x20
+    x23 = x0*x20
+    x24 = 8*m1 - 8*m2
+    x25 = x6*x8
+    x26 = s2*x19
+    x27 = s2*x14
+    x28 = c2*x15
+    x29 = 4*m2
+    x30 = -l*x29 + l*x4
+    x31 = c2*x6
+    x32 = s2*x2
+    x33 = (1/2)*x13
+    x34 = l*m1
+    x35 = -x13 + x34
+    x36 = -s1*x21
+    I_loc = np.empty(_shape + (1, 1))
+    I_loc[..., 0, 0] = x0 + x1 + x2*x3 + x2*x8*x9 + x5*x6*x7
+    I_cpl = np.empty(_shape + (1, 2))
+    I_cpl[..., 0, 0] = c1*x11 - s1*x12
+    I_cpl[..., 0, 1] = c2*x14 + c2*(x13 + x16) - s2*x15 + s2*x17*x6 + x18*x19
+    I_shp = np.empty(_shape + (2, 2))
+    I_shp[..., 0, 0] = 2*J + x21
+    I_shp[..., 0, 1] = x22
+    I_shp[..., 1, 0] = x22
+    I_shp[..., 1, 1] = x2*(2*m2*x20 - x23) + x22 + x23
+    dI_loc = np.empty(_shape + (2, 1, 1))
+    dI_loc[..., 0, 0, 0] = x24*x25 + x24*x26 + x6*x9 + x7*x9
+    dI_loc[..., 1, 0, 0] = x25*x5 + x26*x5 - x3*x6
+    dI_cpl = np.empty(_shape + (2, 1, 2))
+    dI_cpl[..., 0, 0, 0] = -c1*x12 - s1*x11
+    dI_cpl[..., 0, 0, 1] = s2*x18 - x27 - x28 + x30*x31 + x30*x32
+    dI_cpl[..., 1, 0, 0] = -x27 - x28
+    dI_cpl[..., 1, 0, 1] = -c1*s2*x33 - c2*s1*x33 + s2*(-x33 - x34) + x31*x35 + x32*x35
+    dI_shp = np.empty(_shape + (2, 2, 2))
+    dI_shp[..., 0, 0, 0] = 0
+    dI_shp[..., 0, 0, 1] = x36
+    dI_shp[..., 0, 1, 0] = x36
+    dI_shp[..., 0, 1, 1] = x36 + x6*(-x20*x29 + x20*x4)
+    dI_shp[..., 1, 0, 0] = 0
+    dI_shp[..., 1, 0, 1] = 0
+    dI_shp[..., 1, 1, 0] = 0
+    dI_shp[..., 1, 1, 1] = 0
+    return I_loc, I_cpl, I_shp, dI_loc, dI_cpl, dI_shp
 
 
 def link_poses(theta1, theta2, l):

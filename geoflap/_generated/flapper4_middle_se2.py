@@ -3,7 +3,7 @@
 DO NOT EDIT. Regenerate with `geoflap derive`; `geoflap derive --check` fails when
 this file is stale.
 
-Source: derivations/*.py, sha256 14ad4d2682af819316d10ed25be252831954772e9ff5ed0896f3d9ba7288573f
+Source: derivations/*.py, sha256 bf72dce9434982696d6be926437244b54a1cc277f1de2660e2ead0aa1609796a
 Group rows: x, y, beta; shape variables: theta1, theta2 (arguments theta1, theta2).
 Inertia blocks are polynomials in c1, s1 = cos, sin(theta1) and c2, s2 = cos, sin(theta2/2).
 """
@@ -15,7 +15,7 @@ FRAME = 'middle-se2'
 GROUP_ROWS = ('x', 'y', 'beta')
 N_LINKS = 4
 POINTS = ('middle_joint',)
-SOURCE_SHA256 = '14ad4d2682af819316d10ed25be252831954772e9ff5ed0896f3d9ba7288573f'
+SOURCE_SHA256 = 'bf72dce9434982696d6be926437244b54a1cc277f1de2660e2ead0aa1609796a'
 
 
 def _as_arrays(*args):
@@ -322,6 +322,141 @@ def inertia_blocks_d2(theta1, theta2, J, m1, m2, l):
     ddI_shp[..., 1, 1, 1, 0] = 0
     ddI_shp[..., 1, 1, 1, 1] = 0
     return ddI_loc, ddI_cpl, ddI_shp
+
+
+def inertia_blocks_with_d1(theta1, theta2, J, m1, m2, l):
+    """inertia_blocks and inertia_blocks_d1 in one pass (shared subexpressions). Arguments: theta1, theta2 (rad, arrays broadcast together), J, m1, m2, l."""
+    theta1, theta2, J, m1, m2, l, = _as_arrays(theta1, theta2, J, m1, m2, l)
+    _shape = np.broadcast_shapes(theta1.shape, theta2.shape, J.shape, m1.shape, m2.shape, l.shape)
+    c1, s1 = np.cos(theta1), np.sin(theta1)
+    c2, s2 = np.cos(0.5 * theta2), np.sin(0.5 * theta2)
+    x0 = c1**2
+    x1 = 2*m1
+    x2 = -2*m2 + x1
+    x3 = -x2
+    x4 = 4*m1
+    x5 = 4*m2
+    x6 = x4 - x5
+    x7 = c2**2
+    x8 = x0*x7
+    x9 = c2*s2
+    x10 = -x6
+    x11 = c1*s1
+    x12 = x10*x11
+    x13 = 2*m2
+    x14 = x1 + x13
+    x15 = l*x4
+    x16 = l*x13
+    x17 = s2*x16
+    x18 = c1*x17
+    x19 = c2*x16
+    x20 = s1*x19
+    x21 = -l*x5 + x15
+    x22 = s2*x0
+    x23 = c2*x11
+    x24 = x21*x22 + x21*x23
+    x25 = s2*(-x15 - x16) - x18 - x20 + x24
+    x26 = x11*x6
+    x27 = l**2
+    x28 = 8*m1
+    x29 = x27*x28
+    x30 = x27*x5
+    x31 = m2*x27
+    x32 = 8*x31
+    x33 = c1*x19
+    x34 = s1*x17
+    x35 = l*m2
+    x36 = c1*x35
+    x37 = c2*x36
+    x38 = s1*x35
+    x39 = s2*x38
+    x40 = l*x1
+    x41 = x35 + x40
+    x42 = -x16 + x40
+    x43 = s2*x11
+    x44 = -x42
+    x45 = c2*x0
+    x46 = x13*x27
+    x47 = J + c1*x46 + x31
+    x48 = x1*x27
+    x49 = -8*m2 + x28
+    x50 = -x49
+    x51 = x11*x7
+    x52 = c2*x22
+    x53 = l*x28 - 8*x35
+    x54 = -c2*x21 - x33 + x34 - x43*x53 + x45*x53
+    x55 = s2*x44
+    x56 = -c2*x41 + x11*x55 - x37 + x39 + x42*x45
+    x57 = s2*x36
+    x58 = c2*x38
+    x59 = (1/2)*x35
+    x60 = l*m1
+    x61 = -x35 + x60
+    x62 = -s1*x46
+    I_loc = np.empty(_shape + (3, 3))
+    I_loc[..., 0, 0] = x0*x3 + x12*x9 + x14 + x6*x8
+    I_loc[..., 0, 1] = 0
+    I_loc[..., 0, 2] = x25
+    I_loc[..., 1, 0] = 0
+    I_loc[..., 1, 1] = x0*x2 + x10*x8 + x14 + x26*x9
+    I_loc[..., 1, 2] = 0
+    I_loc[..., 2, 0] = x25
+    I_loc[..., 2, 1] = 0
+    I_loc[..., 2, 2] = 4*J + c1*x32 + x0*(8*m2*x27 - x29) + x29 + x30
+    I_cpl = np.empty(_shape + (3, 2))
+    I_cpl[..., 0, 0] = 0
+    I_cpl[..., 0, 1] = 0
+    I_cpl[..., 1, 0] = x33 - x34
+    I_cpl[..., 1, 1] = c2*x41 + x37 - x39 + x42*x43 + x44*x45
+    I_cpl[..., 2, 0] = 0
+    I_cpl[..., 2, 1] = 0
+    I_shp = np.empty(_shape + (2, 2))
+    I_shp[..., 0, 0] = 2*J + x46
+    I_shp[..., 0, 1] = x47
+    I_shp[..., 1, 0] = x47
+    I_shp[..., 1, 1] = x0*(2*m2*x27 - x48) + x47 + x48
+    dI_loc = np.empty(_shape + (2, 3, 3))
+    dI_loc[..., 0, 0, 0] = x26 + x50*x51 + x50*x52 + x6*x9
+    dI_loc[..., 0, 0, 1] = 0
+    dI_loc[..., 0, 0, 2] = x54
+    dI_loc[..., 0, 1, 0] = 0
+    dI_loc[..., 0, 1, 1] = x10*x9 + x12 + x49*x51 + x49*x52
+    dI_loc[..., 0, 1, 2] = 0
+    dI_loc[..., 0, 2, 0] = x54
+    dI_loc[..., 0, 2, 1] = 0
+    dI_loc[..., 0, 2, 2] = -s1*x32 + x11*(16*m1*x27 - 16*x31)
+    dI_loc[..., 1, 0, 0] = x10*x52 + x11*x2 + x12*x7
+    dI_loc[..., 1, 0, 1] = 0
+    dI_loc[..., 1, 0, 2] = x56
+    dI_loc[..., 1, 1, 0] = 0
+    dI_loc[..., 1, 1, 1] = x11*x3 + x26*x7 + x52*x6
+    dI_loc[..., 1, 1, 2] = 0
+    dI_loc[..., 1, 2, 0] = x56
+    dI_loc[..., 1, 2, 1] = 0
+    dI_loc[..., 1, 2, 2] = 0
+    dI_cpl = np.empty(_shape + (2, 3, 2))
+    dI_cpl[..., 0, 0, 0] = 0
+    dI_cpl[..., 0, 0, 1] = 0
+    dI_cpl[..., 0, 1, 0] = -x18 - x20
+    dI_cpl[..., 0, 1, 1] = x24 + x55 - x57 - x58
+    dI_cpl[..., 0, 2, 0] = 0
+    dI_cpl[..., 0, 2, 1] = 0
+    dI_cpl[..., 1, 0, 0] = 0
+    dI_cpl[..., 1, 0, 1] = 0
+    dI_cpl[..., 1, 1, 0] = -x57 - x58
+    dI_cpl[..., 1, 1, 1] = -c1*s2*x59 - c2*s1*x59 + s2*(-x59 - x60) + x22*x61 + x23*x61
+    dI_cpl[..., 1, 2, 0] = 0
+    dI_cpl[..., 1, 2, 1] = 0
+    dI_shp = np.empty(_shape + (2, 2, 2))
+    dI_shp[..., 0, 0, 0] = 0
+    dI_shp[..., 0, 0, 1] = x62
+    dI_shp[..., 0, 1, 0] = x62
+    dI_shp[..., 0, 1, 1] = x11*(x27*x4 - x30) + x62
+    dI_shp[..., 1, 0, 0] = 0
+    dI_shp[..., 1, 0, 1] = 0
+    dI_shp[..., 1, 1, 0] = 0
+    dI_shp[..., 1, 1, 1] = 0
+    return I_loc, I_cpl, I_shp, dI_loc, dI_cpl, dI_shp
 
 
 def link_poses(theta1, theta2, l):
