@@ -179,6 +179,21 @@ def _group_velocity(A: np.ndarray, thdot: np.ndarray, rows: tuple[str, ...]) -> 
     return out
 
 
+def _magnus_increments(
+    m: Model, fr: Frame, params: LinkParams, th: np.ndarray, steps: int
+) -> np.ndarray:
+    """The 4th-order Magnus step ``exp(h/2 (X1 + X2) + sqrt(3)/12 h^2 [X1, X2])`` of each
+    of ``steps`` equal steps over one period (..., steps, 3), ``X`` at the Gauss points."""
+    h = 1.0 / steps
+    c = np.array([0.5 - np.sqrt(3) / 6, 0.5 + np.sqrt(3) / 6])
+    times = ((np.arange(steps)[:, None] + c) * h).ravel()
+    pos, vel = fourier.interpolate(th, times, derivative=True)
+    X = _group_velocity(reduce(m, pos, params, fr).A, vel, fr.rows)
+    X = X.reshape(*th.shape[:-2], steps, 2, 3)
+    X1, X2 = X[..., 0, :], X[..., 1, :]
+    return se2.exp(0.5 * h * (X1 + X2) + (np.sqrt(3) / 12) * h * h * se2.bracket(X1, X2))
+
+
 def holonomy(
     model: str | Model,
     samples: np.ndarray,
@@ -194,19 +209,10 @@ def holonomy(
     """
     m, fr = resolve_frame(model, frame)
     th = periodic_samples(samples)
-    n = th.shape[-2]
-    steps = max(4 * n, 512) if steps is None else int(steps)
+    steps = max(4 * th.shape[-2], 512) if steps is None else int(steps)
     if steps < 1:
         raise ValueError(f"steps must be a positive integer, got {steps}")
-    h = 1.0 / steps
-    c = np.array([0.5 - np.sqrt(3) / 6, 0.5 + np.sqrt(3) / 6])
-    times = ((np.arange(steps)[:, None] + c) * h).ravel()
-    pos, vel = fourier.interpolate(th, times, derivative=True)
-    A = reduce(m, pos, params, fr).A
-    X = _group_velocity(A, vel, fr.rows).reshape(*th.shape[:-2], steps, 2, 3)
-    X1, X2 = X[..., 0, :], X[..., 1, :]
-    omega = 0.5 * h * (X1 + X2) + (np.sqrt(3) / 12) * h * h * se2.bracket(X1, X2)
-    increments = se2.exp(omega)
+    increments = _magnus_increments(m, fr, params, th, steps)
     g = np.zeros(th.shape[:-2] + (3,))
     for k in range(steps):
         g = se2.compose(g, increments[..., k, :])
@@ -241,14 +247,7 @@ def body_path(
     th = periodic_samples(samples)
     n = th.shape[-2]
     steps = n * int(substeps)
-    h = 1.0 / steps
-    c = np.array([0.5 - np.sqrt(3) / 6, 0.5 + np.sqrt(3) / 6])
-    times = ((np.arange(steps)[:, None] + c) * h).ravel()
-    pos, vel = fourier.interpolate(th, times, derivative=True)
-    X = _group_velocity(reduce(m, pos, params, fr).A, vel, fr.rows)
-    X = X.reshape(*th.shape[:-2], steps, 2, 3)
-    X1, X2 = X[..., 0, :], X[..., 1, :]
-    inc = se2.exp(0.5 * h * (X1 + X2) + (np.sqrt(3) / 12) * h * h * se2.bracket(X1, X2))
+    inc = _magnus_increments(m, fr, params, th, steps)
     g = np.zeros(th.shape[:-2] + (n + 1, 3))
     cur = np.zeros(th.shape[:-2] + (3,))
     for k in range(steps):
