@@ -188,6 +188,7 @@ class _QP:
             self.row_slots = np.nonzero(self.A.indices == last)[0]  # one per column, in order
         self.solver: osqp.OSQP | None = None
         self._polish = False
+        self._eps = 1e-8
 
     def solve(self, H: np.ndarray, c: np.ndarray, lower: np.ndarray, upper: np.ndarray,
               row: np.ndarray | None = None):
@@ -198,8 +199,8 @@ class _QP:
             P = sparse.csc_matrix((px, self.pattern.indices, self.pattern.indptr),
                                   shape=self.pattern.shape)
             self.solver = osqp.OSQP()
-            self.solver.setup(P, c, self.A, lower, upper, verbose=False, eps_abs=1e-8,
-                              eps_rel=1e-8, max_iter=40000, polishing=self._polish,
+            self.solver.setup(P, c, self.A, lower, upper, verbose=False, eps_abs=self._eps,
+                              eps_rel=self._eps, max_iter=40000, polishing=self._polish,
                               warm_starting=True, adaptive_rho=True)
         else:
             kw = {"Px": px, "q": c, "l": lower, "u": upper}
@@ -207,6 +208,12 @@ class _QP:
                 kw["Ax"] = self.A.data
             self.solver.update(**kw)
         return self.solver.solve(raise_error=False)  # failures become a Status
+
+    def tolerance(self, eps: float) -> None:
+        """OSQP's absolute and relative tolerance for the next solves."""
+        if self.solver is not None and eps != self._eps:
+            self.solver.update_settings(eps_abs=eps, eps_rel=eps)
+        self._eps = eps
 
     def polish(self, on: bool) -> None:
         """Polishing refines an active set; without one OSQP only prints a notice."""
@@ -364,6 +371,7 @@ def _optimize_stroke(
     status, qp_status, residual = Status.ITERATION_LIMIT, "", np.nan
     it = failures = 0
     y_D = 0.0
+    last_pred = np.inf
     poly_rows = qp.A[2 * n:-1].toarray()  # polygon constraints of every node, (m N, 2N)
     normals = poly_rows[:0]
     for it in range(1, max_iter + 1):  # noqa: B007 (reported as the iteration count)
@@ -400,6 +408,9 @@ def _optimize_stroke(
             lo_row, up_row = -0.5 * sd, np.inf
         lower = np.concatenate([-box, np.full(poly_up.size, -np.inf), [lo_row]])
         upper = np.concatenate([box, poly_up, [up_row]])
+        # far from the optimum a rough QP step is as good as an exact one: tighten OSQP's
+        # tolerance as the predicted decrease shrinks
+        qp.tolerance(1e-5 if last_pred > 1e-3 * abs(merit) else 1e-8)
         res = qp.solve(H / scale, c / scale, lower, upper, row)
         qp_status = str(res.info.status)
         if res.info.status_val not in (1, 2):  # solved, solved inaccurate
@@ -415,6 +426,7 @@ def _optimize_stroke(
             sigma = max(sigma, 1.5 * abs(float(res.y[-1])) * scale)
             merit = _merit(problem, ev, sign, sigma)
         predicted = -(0.5 * d @ (H @ d) + c @ d)
+        last_pred = predicted
         if problem.objective == "distance":
             predicted += sigma * abs(ev.D - problem.distance)
         if problem.objective == "distance":
