@@ -655,7 +655,7 @@ def plot_small_stroke_map(model: str | Model, result, polygon: Polygon | None = 
         ax.plot(*collision_free_at, "wo", mec="k", ms=8, label="infimum, collision-free")
     verts = np.vstack([poly.vertices, poly.vertices[:1]])
     ax.plot(verts[:, 0], verts[:, 1], "k-", lw=1.0)
-    ax.legend(loc="lower right", fontsize=9)
+    ax.legend(loc="upper left", fontsize=9)  # outside the diamond: clear of the corners
     xl, yl = shape_labels(m)
     ax.set_xlabel(xl)
     ax.set_ylabel(yl)

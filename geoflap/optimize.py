@@ -168,33 +168,29 @@ class _QP:
     """One OSQP problem reused across SCP iterations (fixed sparsity, warm-started).
 
     Rows of ``A``: the trust-region box (identity, 2N), the polygon at every node
-    (block-diagonal ``G``), and optionally one dense row (``grad D``).
+    (block-diagonal ``G``), and one dense row (``grad D``).
     """
 
-    def __init__(self, n: int, G: np.ndarray, with_row: bool):
+    def __init__(self, n: int, G: np.ndarray):
         # the model Hessian is projected onto the PSD cone, which fills it in: the pattern is
         # the full upper triangle (fixed for the whole run)
         self.pattern = _pattern(n, n)
         self.p_rows = self.pattern.indices
         self.p_cols = np.repeat(np.arange(2 * n), np.diff(self.pattern.indptr))
-        parts = [sparse.identity(2 * n), sparse.block_diag([sparse.csr_matrix(G)] * n)]
-        if with_row:
-            parts.append(sparse.csr_matrix(np.ones((1, 2 * n))))
+        parts = [sparse.identity(2 * n), sparse.block_diag([sparse.csr_matrix(G)] * n),
+                 sparse.csr_matrix(np.ones((1, 2 * n)))]
         self.A = sparse.vstack(parts).tocsc()
         self.A.sort_indices()
-        self.with_row = with_row
-        if with_row:
-            last = self.A.shape[0] - 1
-            self.row_slots = np.nonzero(self.A.indices == last)[0]  # one per column, in order
+        last = self.A.shape[0] - 1
+        self.row_slots = np.nonzero(self.A.indices == last)[0]  # one per column, in order
         self.solver: osqp.OSQP | None = None
         self._polish = False
         self._eps = 1e-8
 
     def solve(self, H: np.ndarray, c: np.ndarray, lower: np.ndarray, upper: np.ndarray,
-              row: np.ndarray | None = None):
+              row: np.ndarray):
         px = H[self.p_rows, self.p_cols]
-        if self.with_row:
-            self.A.data[self.row_slots] = row
+        self.A.data[self.row_slots] = row
         if self.solver is None:
             P = sparse.csc_matrix((px, self.pattern.indices, self.pattern.indptr),
                                   shape=self.pattern.shape)
@@ -203,10 +199,7 @@ class _QP:
                               eps_rel=self._eps, max_iter=40000, polishing=self._polish,
                               warm_starting=True, adaptive_rho=True)
         else:
-            kw = {"Px": px, "q": c, "l": lower, "u": upper}
-            if self.with_row:
-                kw["Ax"] = self.A.data
-            self.solver.update(**kw)
+            self.solver.update(Px=px, q=c, l=lower, u=upper, Ax=self.A.data)
         return self.solver.solve(raise_error=False)  # failures become a Status
 
     def tolerance(self, eps: float) -> None:
@@ -273,10 +266,9 @@ def _cost_hessian(problem: Problem, q: np.ndarray, grad: np.ndarray) -> np.ndarr
     return 0.5 * (hess + hess.T)
 
 
-def _evaluate(problem: Problem, q: np.ndarray, exact_hessian: bool = True) -> _Eval:
-    C, grad, H = _cost(problem, q)
-    if exact_hessian:
-        H = _cost_hessian(problem, q, grad)
+def _evaluate(problem: Problem, q: np.ndarray) -> _Eval:
+    C, grad, _ = _cost(problem, q)
+    H = _cost_hessian(problem, q, grad)
     D, grad_D, hess_D = discrete.displacement(problem.model, q, problem.params, hessian=True)
     return _Eval(C, grad, H, D, grad_D, hess_D)
 
@@ -364,7 +356,7 @@ def _optimize_stroke(
     sign = 1.0 if (problem.objective != "distance" and ev.D > 0) or (
         problem.objective == "distance" and problem.distance > 0) else -1.0
     sigma = 0.0  # l1 penalty weight of the distance merit; kept above 1.5 |y_D|
-    qp = _QP(n, G, with_row=True)
+    qp = _QP(n, G)
     rho = float(trust_radius)
     merit = _merit(problem, ev, sign, sigma)
     history = [merit]
