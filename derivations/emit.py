@@ -6,6 +6,8 @@ Each model frame becomes ``geoflap/_generated/<model>_<frame>.py`` with:
   ``(..., k, k)``, ``(..., k, 2)``, ``(..., 2, 2)`` (``k`` group rows of the frame);
 * ``inertia_blocks_d1`` -> the same with an axis ``(..., 2, ...)`` for ``d/dtheta_j``;
 * ``inertia_blocks_d2`` -> with two axes ``(..., 2, 2, ...)`` for ``d2/dtheta_i dtheta_j``;
+* ``inertia_blocks_d3`` -> with three axes ``(..., 2, 2, 2, ...)`` (exact Hessians of costs
+  that contain ``dM``, e.g. the discrete torque effort);
 * ``link_poses(theta1, theta2, l) -> (..., N, 3)``: ``(phi, x, y)`` of each link in the frame;
 * ``point_<name>(theta1, theta2, l) -> (..., 2)`` for the model's named points;
 * for abelian frames (one group row) the closed forms ``connection`` ``(..., 1, 2)``,
@@ -132,7 +134,10 @@ def _derivative(mat: sp.Matrix, order: int, half: bool) -> sp.Array:
 
     if order == 1:
         return sp.Array([d(mat, j).tolist() for j in (0, 1)])
-    return sp.Array([[d(d(mat, i), j).tolist() for j in (0, 1)] for i in (0, 1)])
+    if order == 2:
+        return sp.Array([[d(d(mat, i), j).tolist() for j in (0, 1)] for i in (0, 1)])
+    return sp.Array([[[d(d(d(mat, i), j), k).tolist() for k in (0, 1)] for j in (0, 1)]
+                     for i in (0, 1)])
 
 
 def module_text(spec: ModelSpec, frame: str) -> str:
@@ -174,6 +179,18 @@ def module_text(spec: ModelSpec, frame: str) -> str:
                 ("ddI_shp", _derivative(shp, 2, half), (2, 2, 2, 2)),
             ],
             "Second derivatives d2/dtheta_i dtheta_j before the block axes. " + doc_args,
+            half,
+        ),
+        _function(
+            "inertia_blocks_d3",
+            args,
+            [
+                ("dddI_loc", _derivative(loc, 3, half), (2, 2, 2, k, k)),
+                ("dddI_cpl", _derivative(cpl, 3, half), (2, 2, 2, k, 2)),
+                ("dddI_shp", _derivative(shp, 3, half), (2, 2, 2, 2, 2)),
+            ],
+            "Third derivatives d3/dtheta_i dtheta_j dtheta_k before the block axes. "
+            + doc_args,
             half,
         ),
     ]

@@ -11,9 +11,11 @@ of :mod:`geoflap.discrete`), constraints ``G q_k <= h`` of the diamond at every 
   is ``f``;
 * SLSQP: ``scipy.optimize.minimize(method='SLSQP')`` with ``f`` and its exact gradient from
   :mod:`geoflap.discrete` (``grad W_1 = 2 J^T r``), the linear constraints with their constant
-  Jacobian, ``ftol=1e-12``, ``maxiter=1000``. SLSQP minimises ``f / f(q_0)``: on the raw
+  Jacobian, ``ftol=1e-16``, ``maxiter=20000``. SLSQP minimises ``f / f(q_0)``: on the raw
   ``f`` (about 1e8 at the starts) its first QP fails ("Inequality constraints incompatible")
-  from most starts. Its ``ftol`` is absolute on that scaled value;
+  from most starts. Its ``ftol`` is absolute on that scaled value; with ``ftol=1e-12`` it
+  reported success after about 900 iterations at points that are not stationary (KKT
+  residual 5e-3 to 0.8), so it is run to its own convergence;
 * IPOPT: CasADi's ``nlpsol('ipopt')`` on an independent CasADi transcription
   (``experiments/_casadi_model.py``, from the SymPy blocks), ``tol=1e-10``, exact Hessians:
   CasADi's default (``IPOPT``, the reference of the goals) and, as a check on how much of
@@ -194,7 +196,7 @@ def run_slsqp(q0: np.ndarray, G: np.ndarray, h: np.ndarray) -> Run:
 
     r, t, c = _timed(lambda: minimize(fun, q0.ravel(), jac=True, method="SLSQP",
                                       constraints=[cons],
-                                      options={"ftol": 1e-12, "maxiter": 1000}))
+                                      options={"ftol": 1e-16, "maxiter": 20000}))
     return Run(r.x.reshape(n, 2), float(r.fun) / scale, int(r.nit), t, c, str(r.message))
 
 

@@ -4,7 +4,7 @@
 
 For the speed objective and the distance objective (D0 = 1): the best value of a
 ``--starts``-start scan of random ellipses, and of a scan started from the convex
-relaxation's seeds (:func:`geoflap.relax.seeds`), with the number of SCP runs and the wall
+relaxation's seeds (:func:`geoflap.seeds.seeds`), with the number of SCP runs and the wall
 time of each (the relaxation's own time included). Goal (issue): the seeded scan reaches the
 brute-force best within 0.1 % with at most a quarter of the SCP runs and less total time.
 """
@@ -16,7 +16,7 @@ import time
 
 from geoflap.multistart import scan
 from geoflap.optimize import Problem
-from geoflap.relax import seeds
+from geoflap.seeds import seeds
 
 
 def main() -> None:

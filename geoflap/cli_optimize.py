@@ -116,7 +116,7 @@ def optimize(model, params, objective, cost, distance, speed, period, starts, se
                        _polygon(polygon))
     initial = None
     if seeds_from == "relax":
-        from geoflap.relax import seeds as relax_seeds
+        from geoflap.seeds import seeds as relax_seeds
 
         _at_least(relax_grid, "--relax-grid", 9, "grid points of the relaxation")
         _at_least(relax_mus, "--relax-mus", 1, "frontier weights of the relaxation")

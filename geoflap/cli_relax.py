@@ -1,5 +1,6 @@
-"""``geoflap relax``: the convex relaxation's frontier, seeds and certified bound
-(:mod:`geoflap.relax`), registered on :data:`geoflap.cli.main`."""
+"""``geoflap relax``: the convex relaxation's frontier (:mod:`geoflap.relax`), seeds
+(:mod:`geoflap.seeds`) and certified bound (:mod:`geoflap.bound`), registered on
+:data:`geoflap.cli.main`."""
 
 from __future__ import annotations
 
@@ -11,7 +12,8 @@ import click
 import numpy as np
 
 from geoflap.cli import _fail, _polygon, main, physical_options
-from geoflap.relax import METRICS, SOLVERS
+from geoflap.field import METRICS
+from geoflap.relax import SOLVERS
 
 
 def _figure(front, bound, model, params, polygon, path: Path) -> list[Path]:
@@ -94,7 +96,9 @@ def relax(model, params, polygon, grid, refine, metric, mus, solver, no_bound, o
           as_json) -> None:
     """Frontier of the largest D at a given boundary length (convex relaxation), global
     seeds for the stroke optimiser and a certified bound on sup |D|/L."""
-    from geoflap.relax import Relaxation, certified_bound, extract_seed
+    from geoflap.bound import certified_bound
+    from geoflap.relax import Relaxation
+    from geoflap.seeds import extract_seed
 
     poly = _polygon(polygon)
     if grid < 5:

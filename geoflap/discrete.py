@@ -10,6 +10,8 @@ q_k`` and midpoints ``qbar_k = (q_k + q_{k+1})/2`` wrap around (``q_N = q_0``).
 * torque effort ``W = h sum_k |tau_k|^2`` with residuals ``r = sqrt(h) tau`` (Gauss-Newton);
 * energy cost ``E = sum_k Delta_k^T M(qbar_k) Delta_k / h`` with its exact gradient and a
   Gauss-Newton Hessian ``2 R^T R``, ``R_k = L_k^T dDelta_k`` (``M = L L^T`` frozen);
+* exact Hessians of both costs (:func:`cost_hessian`): ``W`` needs the third derivatives of
+  ``M`` (its torques contain ``dM``), ``E`` the second;
 * displacement ``D`` by the midpoint rule: abelian frames ``D = -sum_k A(qbar_k) . Delta_k``;
   SE(2) frames the forward row of ``g_N = prod_k exp(-A(qbar_k) Delta_k)``. Gradients are
   exact for the discrete formula (in the limit, ``dD = F`` times the normal motion).
@@ -24,7 +26,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from geoflap import se2
-from geoflap.displacement import _group_velocity
+from geoflap.displacement import body_velocity
 from geoflap.models import Model, get_model
 from geoflap.params import PAPER, LinkParams
 from geoflap.reduction import reduce
@@ -57,10 +59,12 @@ def torque_residuals(
     model: str | Model, q: np.ndarray, period: float, params: LinkParams = PAPER
 ) -> Residuals:
     """Residuals ``sqrt(h) tau_k`` of the discrete torques and their exact Jacobian."""
-    n = q.shape[0]
-    h = period / n
     delta, mid = _steps(q)
-    red = reduce(model, mid, params, order=2)
+    return _torque_residuals(reduce(model, mid, params, order=2), delta, period / q.shape[0])
+
+
+def _torque_residuals(red, delta: np.ndarray, h: float) -> Residuals:
+    n = delta.shape[0]
     M, dM, ddM = red.M, red.dM, red.ddM
     mom = np.einsum("kip,kp->ki", M, delta) / h  # P_i
     quad = 0.25 * np.einsum("kp,kipq,kq->ki", delta, dM, delta) / h  # Q_i
@@ -94,7 +98,11 @@ def energy_cost(
     h = period / n
     delta, mid = _steps(q)
     red = reduce(model, mid, params, order=1)
-    M, dM = red.M, red.dM
+    return _energy(red.M, red.dM, delta, h)
+
+
+def _energy(M, dM, delta, h):
+    n = delta.shape[0]
     Md = np.einsum("kip,kp->ki", M, delta)
     E = float(np.einsum("ki,ki->", delta, Md)) / h
     quad = 0.5 * np.einsum("kp,kjpq,kq->kj", delta, dM, delta) / h
@@ -107,6 +115,71 @@ def energy_cost(
     blocks[:, 1] = -Lt  # residual of step k: depends on q_k (-) and q_{k+1} (+)
     blocks[:, 2] = Lt
     return E, grad.ravel(), Residuals(r, blocks)
+
+
+def cost_hessian(
+    model: str | Model, q: np.ndarray, period: float, params: LinkParams = PAPER,
+    cost: str = "torque",
+) -> tuple[float, np.ndarray, np.ndarray]:
+    """A discrete cost (``"torque"``: ``W = sum r^2``; ``"energy"``: ``E``), its gradient and
+    its exact Hessian (2N, 2N), from one evaluation of ``M`` and its derivatives.
+
+    Both costs are sums over steps ``k`` of ``phi_k(m_k, Delta_k)`` (``m`` the midpoint); the
+    second derivatives are taken in ``(m, Delta)`` and mapped to the step's ends ``(a, b) =
+    (q_k, q_{k+1})`` by ``d_a = d_m / 2 - d_Delta``, ``d_b = d_m / 2 + d_Delta``.
+
+    * torque: ``Hess W = 2 J^T J + 2 sum_k r_k . Hess r_k``. With ``r_k = -(d2_{k-1} +
+      d1_k)/sqrt(h)``, ``d1, d2 = -P + Q, P + Q``, ``P = M Delta/h``, ``Q_i = Delta^T d_i M
+      Delta/(4h)``, the second term is ``-2/sqrt(h) sum_k Hess(alpha.P + beta.Q)`` with the
+      weights frozen at ``alpha = r_{k+1} - r_k``, ``beta = r_{k+1} + r_k``; its ``m m``
+      block holds ``d_ijl M``;
+    * energy: ``phi = Delta^T M Delta / h``.
+    """
+    if cost not in ("torque", "energy"):
+        raise ValueError(f"cost must be 'torque' or 'energy', got {cost!r}")
+    n = q.shape[0]
+    h = period / n
+    delta, mid = _steps(q)
+    red = reduce(model, mid, params, order=3 if cost == "torque" else 2)
+    M, dM, ddM = red.M, red.dM, red.ddM
+    if cost == "torque":
+        res = _torque_residuals(red, delta, h)
+        J = res.dense_jacobian()
+        r = res.r.reshape(n, 2)
+        alpha = np.roll(r, -1, axis=0) - r
+        beta = np.roll(r, -1, axis=0) + r
+        h_md = (np.einsum("kjpq,kq->kjp", dM, alpha)
+                + 0.5 * np.einsum("ki,kjipq,kq->kjp", beta, ddM, delta)) / h
+        h_mm = (np.einsum("kp,kjlpq,kq->kjl", alpha, ddM, delta)
+                + 0.25 * np.einsum("ki,kijlpq,kp,kq->kjl", beta, red.dddM, delta, delta)) / h
+        h_dd = 0.5 * np.einsum("ki,kipq->kpq", beta, dM) / h
+        value, grad = float(res.r @ res.r), 2.0 * J.T @ res.r
+        hess = 2.0 * J.T @ J - 2.0 / np.sqrt(h) * _assemble(h_mm, h_md, h_dd)
+        return value, grad, 0.5 * (hess + hess.T)
+    E, grad, _ = _energy(M, dM, delta, h)
+    h_dd = 2.0 * M / h
+    h_md = 2.0 * np.einsum("kjpq,kq->kjp", dM, delta) / h
+    h_mm = np.einsum("kp,kjlpq,kq->kjl", delta, ddM, delta) / h
+    hess = _assemble(h_mm, h_md, h_dd)
+    return E, grad, 0.5 * (hess + hess.T)
+
+
+def _assemble(h_mm: np.ndarray, h_md: np.ndarray, h_dd: np.ndarray) -> np.ndarray:
+    """Sum of per-step Hessians given in ``(m, Delta)`` blocks (N, 2, 2) as a dense (2N, 2N)
+    matrix over the nodes (``h_md[k, j, p] = d2 phi_k / dm_j dDelta_p``)."""
+    n = h_mm.shape[0]
+    h_dm = np.swapaxes(h_md, 1, 2)
+    # (a, b) blocks from d_a = d_m/2 - d_Delta, d_b = d_m/2 + d_Delta
+    blk = np.empty((n, 2, 2, 2, 2))  # (step, end row, end col, 2, 2)
+    for e, se in enumerate((-1.0, 1.0)):
+        for f, sf in enumerate((-1.0, 1.0)):
+            blk[:, e, f] = 0.25 * h_mm + 0.5 * sf * h_md + 0.5 * se * h_dm + se * sf * h_dd
+    node = np.stack([np.arange(n), (np.arange(n) + 1) % n], axis=1)  # (step, end)
+    rows = (2 * node[:, :, None] + np.arange(2)).reshape(n, 4)  # (step, 4)
+    hess = np.zeros((2 * n, 2 * n))
+    np.add.at(hess, (rows[:, :, None], rows[:, None, :]),
+              blk.transpose(0, 1, 3, 2, 4).reshape(n, 4, 4))
+    return hess
 
 
 def displacement(
@@ -149,14 +222,14 @@ def _holonomy_displacement(A, dA, delta, rows, row):
     """Forward row of ``prod_k exp(xi_k)``, ``xi_k = -A(qbar_k) Delta_k``, and its gradient
     by prefix/suffix products and complex-step derivatives of ``exp``."""
     n = delta.shape[0]
-    xi = _group_velocity(A, delta, rows)  # (N, 3)
+    xi = body_velocity(A, delta, rows)  # (N, 3)
     # d xi_k / d a and d b (a = q_k, b = q_{k+1}): -1/2 dA_j Delta + (-/+) A column j
     dxi_dq = np.zeros((n, 2, 3, 2))  # (step, which end, xi component, shape coordinate)
     for end, sign in ((0, 1.0), (1, -1.0)):
         for j in range(2):
             dA_delta = np.einsum("kri,ki->kr", dA[:, j], delta)
             d = -0.5 * dA_delta + sign * A[:, :, j]
-            dxi_dq[:, end, :, j] = _group_velocity(-d[:, :, None], np.ones((n, 1)), rows)
+            dxi_dq[:, end, :, j] = body_velocity(-d[:, :, None], np.ones((n, 1)), rows)
     mats = _matrix(se2.exp(xi))
     # d exp(xi)/d xi_c by complex step, as matrices (N, 3, 3, 3)
     dmat = np.empty((n, 3, 3, 3))

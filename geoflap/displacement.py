@@ -170,9 +170,12 @@ class Holonomy:
     steps: int
 
 
-def _group_velocity(A: np.ndarray, thdot: np.ndarray, rows: tuple[str, ...]) -> np.ndarray:
-    """``xi = -A thetadot`` embedded in se(2) (x, y, beta)."""
-    xi = -np.einsum("...ri,...i->...r", A, thdot)
+def body_velocity(A: np.ndarray, thetadot: np.ndarray, rows: tuple[str, ...]) -> np.ndarray:
+    """The body velocity ``xi = g^-1 dg/dt = -A(theta) thetadot`` as an se(2) vector ``(x, y,
+    beta)`` (..., 3): ``A (..., k, 2)`` the connection of a frame with rows ``rows`` (``k``
+    names among ``'x'``, ``'y'``, ``'beta'``), ``thetadot (..., 2)``; the frame's missing rows
+    are 0 (the flapper's abelian frame moves along ``y`` only)."""
+    xi = -np.einsum("...ri,...i->...r", A, thetadot)
     out = np.zeros(xi.shape[:-1] + (3,))
     for j, row in enumerate(rows):
         out[..., ("x", "y", "beta").index(row)] = xi[..., j]
@@ -188,7 +191,7 @@ def _magnus_increments(
     c = np.array([0.5 - np.sqrt(3) / 6, 0.5 + np.sqrt(3) / 6])
     times = ((np.arange(steps)[:, None] + c) * h).ravel()
     pos, vel = fourier.interpolate(th, times, derivative=True)
-    X = _group_velocity(reduce(m, pos, params, fr).A, vel, fr.rows)
+    X = body_velocity(reduce(m, pos, params, fr).A, vel, fr.rows)
     X = X.reshape(*th.shape[:-2], steps, 2, 3)
     X1, X2 = X[..., 0, :], X[..., 1, :]
     return se2.exp(0.5 * h * (X1 + X2) + (np.sqrt(3) / 12) * h * h * se2.bracket(X1, X2))

@@ -446,7 +446,7 @@ def scan(
     """Optimise ``problem`` from ``starts`` initial ellipses and cluster the local minima.
 
     ``initial``: given strokes to start from instead of the random ellipses (e.g. the convex
-    relaxation's seeds, :func:`geoflap.relax.seeds`); ``starts`` is then ignored.
+    relaxation's seeds, :func:`geoflap.seeds.seeds`); ``starts`` is then ignored.
 
     ``nodes``: time nodes of every stroke; ``seed``: the initial ellipses
     (:func:`initial_strokes`); ``workers``: local processes (default ``os.cpu_count()``; 1

@@ -20,8 +20,11 @@ iteration solves
     min_d  1/2 d^T H d + (grad C - lam p (sD)^{p-1} s grad D)^T d      (lam = C/(sD)^p)
     s.t.   G (q_k + d_k) <= h  (every node),  |d|_inf <= rho,  s(D + grad D . d) >= sD/2
 
-(for ``distance`` the last row is the equality ``D + grad D . d = D0``), with the Gauss-Newton
-Hessian ``H = 2 J^T J`` of the cost's residuals: the Dinkelbach linearisation of the ratio.
+(for ``distance`` the last row is the equality ``D + grad D . d = D0``): the Dinkelbach
+linearisation of the ratio, with ``H`` the exact Hessian of the objective (of the
+Lagrangian for ``distance``; exact second derivatives of ``C`` from
+:func:`geoflap.discrete.cost_hessian`, of ``D`` for abelian frames) made positive
+semidefinite by :func:`_convexify`.
 Steps are accepted on the true objective (ratio, or ``C + sigma |D - D0|``) with a standard
 trust-region ratio test. One OSQP problem is set up per run and updated in place (fixed
 sparsity, warm start).
@@ -184,8 +187,11 @@ class _QP:
         last = self.A.shape[0] - 1
         self.row_slots = np.nonzero(self.A.indices == last)[0]  # one per column, in order
         self.solver: osqp.OSQP | None = None
-        self._polish = False
-        self._eps = 1e-8
+        # a loose ADMM tolerance with polishing: the polished solution solves the KKT system
+        # of the guessed active set exactly, which is what the tail of the SCP needs, at a
+        # fraction of the ADMM iterations a tight tolerance takes on this ill-conditioned QP
+        self._polish = True
+        self._eps = 1e-5
 
     def solve(self, H: np.ndarray, c: np.ndarray, lower: np.ndarray, upper: np.ndarray,
               row: np.ndarray):
@@ -202,18 +208,6 @@ class _QP:
             self.solver.update(Px=px, q=c, l=lower, u=upper, Ax=self.A.data)
         return self.solver.solve(raise_error=False)  # failures become a Status
 
-    def tolerance(self, eps: float) -> None:
-        """OSQP's absolute and relative tolerance for the next solves."""
-        if self.solver is not None and eps != self._eps:
-            self.solver.update_settings(eps_abs=eps, eps_rel=eps)
-        self._eps = eps
-
-    def polish(self, on: bool) -> None:
-        """Polishing refines an active set; without one OSQP only prints a notice."""
-        self._polish = on
-        if self.solver is not None:
-            self.solver.update_settings(polishing=on)
-
 
 @dataclass
 class _Eval:
@@ -227,48 +221,9 @@ class _Eval:
     hess_D: np.ndarray | None
 
 
-def _cost(problem: Problem, q: np.ndarray) -> tuple[float, np.ndarray, np.ndarray]:
-    """Discrete cost, its exact gradient and its Gauss-Newton Hessian ``2 J^T J``."""
-    T = problem.cost_period
-    if problem.cost == "torque":
-        res = discrete.torque_residuals(problem.model, q, T, problem.params)
-        J = res.dense_jacobian()
-        return float(res.r @ res.r), 2.0 * J.T @ res.r, 2.0 * J.T @ J
-    C, grad, res = discrete.energy_cost(problem.model, q, T, problem.params)
-    J = res.dense_jacobian()
-    return C, grad, 2.0 * J.T @ J
-
-
-def _colours(n: int, reach: int = 2) -> list[np.ndarray]:
-    """Node colour classes whose members are more than ``2 reach`` apart on the cycle, so a
-    gradient component (which depends on nodes within ``reach``) sees at most one of them."""
-    colour = -np.ones(n, dtype=int)
-    for k in range(n):
-        near = {colour[(k + d) % n] for d in range(-2 * reach, 2 * reach + 1) if d}
-        colour[k] = min(c for c in range(n) if c not in near)
-    return [np.nonzero(colour == c)[0] for c in range(colour.max() + 1)]
-
-
-def _cost_hessian(problem: Problem, q: np.ndarray, grad: np.ndarray) -> np.ndarray:
-    """Exact Hessian of the discrete cost by central differences of its exact gradient, two
-    gradient evaluations per colour class and coordinate (banded, Curtis-Powell-Reid)."""
-    n = q.shape[0]
-    hess = np.zeros((2 * n, 2 * n))
-    eps = 1e-6 * max(1.0, float(np.abs(q).max()))
-    for nodes in _colours(n):
-        for a in range(2):
-            dq = np.zeros_like(q)
-            dq[nodes, a] = eps
-            diff = (_cost(problem, q + dq)[1] - _cost(problem, q - dq)[1]) / (2 * eps)
-            for k in nodes:
-                rows = np.concatenate([2 * ((k + d) % n) + np.arange(2) for d in range(-2, 3)])
-                hess[rows, 2 * k + a] = diff[rows]
-    return 0.5 * (hess + hess.T)
-
-
 def _evaluate(problem: Problem, q: np.ndarray) -> _Eval:
-    C, grad, _ = _cost(problem, q)
-    H = _cost_hessian(problem, q, grad)
+    C, grad, H = discrete.cost_hessian(problem.model, q, problem.cost_period, problem.params,
+                                       problem.cost)
     D, grad_D, hess_D = discrete.displacement(problem.model, q, problem.params, hessian=True)
     return _Eval(C, grad, H, D, grad_D, hess_D)
 
@@ -363,7 +318,6 @@ def _optimize_stroke(
     status, qp_status, residual = Status.ITERATION_LIMIT, "", np.nan
     it = failures = 0
     y_D = 0.0
-    last_pred = np.inf
     poly_rows = qp.A[2 * n:-1].toarray()  # polygon constraints of every node, (m N, 2N)
     normals = poly_rows[:0]
     for it in range(1, max_iter + 1):  # noqa: B007 (reported as the iteration count)
@@ -400,9 +354,6 @@ def _optimize_stroke(
             lo_row, up_row = -0.5 * sd, np.inf
         lower = np.concatenate([-box, np.full(poly_up.size, -np.inf), [lo_row]])
         upper = np.concatenate([box, poly_up, [up_row]])
-        # far from the optimum a rough QP step is as good as an exact one: tighten OSQP's
-        # tolerance as the predicted decrease shrinks
-        qp.tolerance(1e-5 if last_pred > 1e-3 * abs(merit) else 1e-8)
         res = qp.solve(H / scale, c / scale, lower, upper, row)
         qp_status = str(res.info.status)
         if res.info.status_val not in (1, 2):  # solved, solved inaccurate
@@ -418,7 +369,6 @@ def _optimize_stroke(
             sigma = max(sigma, 1.5 * abs(float(res.y[-1])) * scale)
             merit = _merit(problem, ev, sign, sigma)
         predicted = -(0.5 * d @ (H @ d) + c @ d)
-        last_pred = predicted
         if problem.objective == "distance":
             predicted += sigma * abs(ev.D - problem.distance)
         if problem.objective == "distance":
@@ -447,7 +397,6 @@ def _optimize_stroke(
         # constraints active at this QP's solution: their normals convexify the next model
         active = y[2 * n:-1] > 1e-12
         normals = poly_rows[active]
-        qp.polish(bool(active.any()))
         kkt = c / scale + qp.A[2 * n:].T @ y[2 * n:]
         residual = float(np.max(np.abs(kkt)) / max(np.max(np.abs(c / scale)), 1e-300))
         if ratio > 0.1:

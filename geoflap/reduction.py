@@ -15,6 +15,11 @@ Derivatives come from the symbolic derivatives of the blocks by the exact quotie
     d_ij M   = d_ij I_shp - d_ij I_cpl^T A - d_i I_cpl^T d_j A - d_j I_cpl^T d_i A
                - I_cpl^T d_ij A
 
+and at third order, with ``I = {i, j, k}`` and ``S`` running over its subsets (Leibniz),
+
+    d_I A    = I_loc^-1 (d_I I_cpl - sum_{S != {}} d_S I_loc d_{I-S} A)
+    d_I M    = d_I I_shp - sum_S d_S I_cpl^T d_{I-S} A
+
 Array layout: a derivative axis ``j`` sits just before the block axes, e.g. ``dA[..., j, r, i]
 = dA_ri / dtheta_j`` and ``ddM[..., i, j, p, q] = d2 M_pq / dtheta_i dtheta_j``.
 """
@@ -48,7 +53,8 @@ class Reduced:
     """Connection and reduced metric at an array of shapes, with derivatives up to ``order``.
 
     ``A (..., k, 2)``, ``M (..., 2, 2)``; with order >= 1 ``dA (..., 2, k, 2)``,
-    ``dM (..., 2, 2, 2)``; with order 2 ``ddA (..., 2, 2, k, 2)``, ``ddM (..., 2, 2, 2, 2)``.
+    ``dM (..., 2, 2, 2)``; with order >= 2 ``ddA (..., 2, 2, k, 2)``, ``ddM (..., 2, 2, 2, 2)``;
+    with order 3 ``dddA (..., 2, 2, 2, k, 2)``, ``dddM (..., 2, 2, 2, 2, 2)``.
     """
 
     A: np.ndarray
@@ -57,6 +63,8 @@ class Reduced:
     dM: np.ndarray | None = None
     ddA: np.ndarray | None = None
     ddM: np.ndarray | None = None
+    dddA: np.ndarray | None = None
+    dddM: np.ndarray | None = None
 
 
 def _t(x: np.ndarray) -> np.ndarray:
@@ -84,11 +92,11 @@ def reduce(
     frame: str | Frame | None = None,
     order: int = 0,
 ) -> Reduced:
-    """Evaluate ``A``, ``M`` and their derivatives up to ``order`` (0, 1 or 2) at ``theta``."""
+    """Evaluate ``A``, ``M`` and their derivatives up to ``order`` (0 to 3) at ``theta``."""
     m, fr = resolve_frame(model, frame)
     th = as_shapes(theta)
-    if order not in (0, 1, 2):
-        raise ValueError(f"order must be 0, 1 or 2, got {order!r}")
+    if order not in (0, 1, 2, 3):
+        raise ValueError(f"order must be 0, 1, 2 or 3, got {order!r}")
     args = (th[..., 0], th[..., 1], *params.symbols())
     loc, cpl, shp = fr.module.inertia_blocks(*args)
     A = _solve(loc, cpl)
@@ -122,4 +130,38 @@ def reduce(
         - _mm(_t(cpl[..., None, None, :, :]), ddA)
     )
     ddM = 0.5 * (ddM + _t(ddM))
-    return Reduced(A, M, dA, dM, ddA, ddM)
+    if order == 2:
+        return Reduced(A, M, dA, dM, ddA, ddM)
+    ddd = fr.module.inertia_blocks_d3(*args)
+    dddA, dddM = _third(loc, cpl, A, d_loc, d_cpl, dA, dd_loc, dd_cpl, ddA, *ddd)
+    return Reduced(A, M, dA, dM, ddA, ddM, dddA, dddM)
+
+
+def _d1_at(x: np.ndarray, p: int) -> np.ndarray:
+    """A first derivative (axis before the block axes) placed at position ``p`` of (i, j, k)."""
+    index = [None, None, None]
+    index[p] = slice(None)
+    return x[(..., *index, slice(None), slice(None))]
+
+
+def _d2_at(x: np.ndarray, free: int) -> np.ndarray:
+    """A (symmetric) second derivative placed at the two positions of (i, j, k) other than
+    ``free``."""
+    index = [slice(None), slice(None), slice(None)]
+    index[free] = None
+    return x[(..., *index, slice(None), slice(None))]
+
+
+def _third(loc, cpl, A, d_loc, d_cpl, dA, dd_loc, dd_cpl, ddA, ddd_loc, ddd_cpl, ddd_shp):
+    """``(d_ijk A, d_ijk M)`` by the Leibniz rule over the subsets of ``{i, j, k}``."""
+    lead = (..., None, None, None, slice(None), slice(None))
+    rhs = ddd_cpl - _mm(ddd_loc, A[lead])
+    for p in range(3):
+        # S = {p} with d_{I-S} A the second derivative, and S = I - {p} with d_p A
+        rhs = rhs - _mm(_d1_at(d_loc, p), _d2_at(ddA, p)) - _mm(_d2_at(dd_loc, p), _d1_at(dA, p))
+    dddA = _solve(loc[lead], rhs)
+    dddM = ddd_shp - _mm(_t(ddd_cpl), A[lead]) - _mm(_t(cpl[lead]), dddA)
+    for p in range(3):
+        dddM = (dddM - _mm(_t(_d1_at(d_cpl, p)), _d2_at(ddA, p))
+                - _mm(_t(_d2_at(dd_cpl, p)), _d1_at(dA, p)))
+    return dddA, 0.5 * (dddM + _t(dddM))

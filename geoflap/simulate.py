@@ -19,11 +19,11 @@ from dataclasses import dataclass
 import numpy as np
 
 from geoflap import se2
-from geoflap.displacement import _group_velocity
+from geoflap.displacement import body_velocity
 from geoflap.models import Model, get_model
 from geoflap.params import PAPER, LinkParams
 from geoflap.reduction import reduce
-from geoflap.torque import _dld
+from geoflap.torque import discrete_lagrangian_derivatives
 
 
 @dataclass(frozen=True)
@@ -95,7 +95,7 @@ def simulate(
         scale = max(1.0, float(np.max(np.abs(const))))
         for _ in range(max_newton):
             r = reduce(m, 0.5 * (q0 + q1), params, order=2)
-            d1, _ = _dld(r.M, r.dM, q1 - q0, h)
+            d1, _ = discrete_lagrangian_derivatives(r.M, r.dM, q1 - q0, h)
             res = d1 + const
             total_newton += 1
             if np.max(np.abs(res)) <= tol * scale:
@@ -115,13 +115,13 @@ def simulate(
     q[1] = solve(q[0], p0, 0.5 * h * taus[0]) if theta1 is None else np.asarray(theta1, float)
     for k in range(1, steps):
         r = reduce(m, 0.5 * (q[k - 1] + q[k]), params, order=1)
-        _, d2 = _dld(r.M, r.dM, q[k] - q[k - 1], h)
+        _, d2 = discrete_lagrangian_derivatives(r.M, r.dM, q[k] - q[k - 1], h)
         q[k + 1] = solve(q[k], d2, h * taus[k])
     mid = 0.5 * (q[1:] + q[:-1])
     vel = np.diff(q, axis=0) / h
     red = reduce(m, mid, params)
     energy = 0.5 * np.einsum("ki,kij,kj->k", vel, red.M, vel)
-    xi = _group_velocity(red.A, vel, fr.rows)
+    xi = body_velocity(red.A, vel, fr.rows)
     steps_g = se2.exp(h * xi)
     poses = np.zeros((steps + 1, 3))
     for j in range(steps):

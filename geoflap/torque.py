@@ -88,8 +88,19 @@ def torques_from(r: Reduced, samples: np.ndarray, period: float | np.ndarray) ->
     return m_acc + mdot_v - 0.5 * qform
 
 
-def _dld(M, dM, delta, h):
-    """``(D1 L_d, D2 L_d)`` of the midpoint discrete Lagrangian for steps ``delta``."""
+def discrete_lagrangian_derivatives(
+    M: np.ndarray, dM: np.ndarray, delta: np.ndarray, h: float | np.ndarray
+) -> tuple[np.ndarray, np.ndarray]:
+    """``(D1 L_d, D2 L_d)``, the slot derivatives of the midpoint discrete Lagrangian
+    ``L_d(q0, q1) = delta^T M(qbar) delta / (2h)``, ``delta = q1 - q0``, ``qbar = (q0 + q1)/2``:
+
+        D1 L_d = -M delta / h + delta^T (d_i M) delta / (4h),
+        D2 L_d =  M delta / h + delta^T (d_i M) delta / (4h),
+
+    from ``M (..., 2, 2)`` and ``dM (..., 2, 2, 2)`` (``dM[..., i, :, :] = d_i M``) at the
+    midpoint, steps ``delta (..., 2)`` and time step ``h``. ``-D1 L_d`` and ``D2 L_d`` are the
+    discrete Legendre transforms (momenta) at the start and end of the step.
+    """
     quad = 0.25 * np.einsum("...p,...jpq,...q->...j", delta, dM, delta) / h
     mom = np.einsum("...ij,...j->...i", M, delta) / h
     return -mom + quad, mom + quad
@@ -107,7 +118,7 @@ def discrete_torques(
     h = _period(period)[..., None, None] / n
     nxt = np.roll(th, -1, axis=-2)
     r = reduce(model, 0.5 * (th + nxt), params, order=1)
-    d1, d2 = _dld(r.M, r.dM, nxt - th, h)  # for the step k -> k+1
+    d1, d2 = discrete_lagrangian_derivatives(r.M, r.dM, nxt - th, h)  # for the step k -> k+1
     return -(np.roll(d2, 1, axis=-2) + d1) / h
 
 

@@ -70,6 +70,32 @@ def test_abelian_closed_forms_match_the_block_solve():
                                exterior_derivative("flapper4", th, p), rtol=1e-10, atol=1e-13)
 
 
+@pytest.mark.parametrize("model, frame", [("flapper4", "middle"), ("flapper4", "middle-se2"),
+                                          ("flapper4", "link3"), ("chain3", "middle")])
+def test_reduced_derivatives_are_differences_of_the_order_below(model, frame):
+    """``dA, dM`` up to third order (generated block derivatives + Leibniz rule) against
+    central differences of the order below; every derivative is symmetric in its axes."""
+    th = np.random.default_rng(3).uniform(-1.2, 1.2, (6, 2))
+    p = LinkParams(b_over_a=0.2, c=0.1)
+    r = reduce(model, th, p, frame, order=3)
+    names = (("A", "M"), ("dA", "dM"), ("ddA", "ddM"), ("dddA", "dddM"))
+    eps = 1e-5
+    for order in (1, 2, 3):
+        lo = [reduce(model, th + s * eps * np.eye(2)[j], p, frame, order=order - 1)
+              for j in (0, 1) for s in (1, -1)]
+        for k, name in enumerate(names[order]):
+            exact = getattr(r, name)
+            below = names[order - 1][k]
+            for j in (0, 1):
+                fd = (getattr(lo[2 * j], below) - getattr(lo[2 * j + 1], below)) / (2 * eps)
+                # the new derivative axis is the last of the derivative axes
+                got = np.take(exact, j, axis=exact.ndim - 3)
+                assert np.abs(got - fd).max() < 1e-8 * np.abs(exact).max(), (name, j)
+        if order >= 2:
+            d = getattr(r, names[order][1])
+            np.testing.assert_allclose(d, np.swapaxes(d, 1, 2), rtol=0, atol=1e-12 * abs(d).max())
+
+
 def test_latex_document(tmp_path):
     out = tmp_path / "derived.tex"
     r = run("derive", "--latex", str(out))

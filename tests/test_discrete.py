@@ -57,3 +57,33 @@ def test_displacement_hessian():
     fd = _fd(lambda q: discrete.displacement("flapper4", q)[1], Q)
     assert np.abs(H - fd).max() < 1e-7 * np.abs(H).max()
     np.testing.assert_allclose(H, H.T, atol=1e-14)
+
+
+@pytest.mark.parametrize("model", ["flapper4", "chain3"])
+@pytest.mark.parametrize("cost", ["torque", "energy"])
+def test_exact_cost_hessian_matches_differences_of_the_gradient(model, cost):
+    """The analytic Hessian (third derivatives of M for the torque effort) against central
+    differences of the exact gradient; the value and gradient match the cost functions."""
+    T = 1.3
+    C, grad, hess = discrete.cost_hessian(model, Q, T, cost=cost)
+    if cost == "torque":
+        r = discrete.torque_residuals(model, Q, T)
+        assert C == pytest.approx(float(r.r @ r.r), rel=1e-13)
+        np.testing.assert_allclose(grad, 2 * r.dense_jacobian().T @ r.r, rtol=1e-12,
+                                   atol=1e-12 * np.abs(grad).max())
+    else:
+        E, g, _ = discrete.energy_cost(model, Q, T)
+        assert C == pytest.approx(E, rel=1e-13)
+        np.testing.assert_allclose(grad, g, rtol=1e-12, atol=1e-12 * np.abs(g).max())
+    fd = _fd(lambda q: discrete.cost_hessian(model, q, T, cost=cost)[1], Q)
+    assert np.abs(hess - fd).max() < 1e-7 * np.abs(hess).max()
+    np.testing.assert_array_equal(hess, hess.T)
+    # the Gauss-Newton part alone is not the Hessian: the second-order term matters here
+    if cost == "torque":
+        J = discrete.torque_residuals(model, Q, T).dense_jacobian()
+        assert np.abs(hess - 2 * J.T @ J).max() > 1e-3 * np.abs(hess).max()
+
+
+def test_cost_hessian_rejects_an_unknown_cost():
+    with pytest.raises(ValueError, match="cost must be 'torque' or 'energy', got 'work'"):
+        discrete.cost_hessian("flapper4", Q, 1.0, cost="work")

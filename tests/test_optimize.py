@@ -48,12 +48,18 @@ def _constant_model(F0: float = F0) -> Model:
         return (np.zeros(shape + (2, 2, 1, 1)), np.zeros(shape + (2, 2, 1, 2)),
                 np.broadcast_to(dd, shape + (2, 2, 2, 2)).copy())
 
+    def d3(t1, t2, *_):  # the blocks are at most quadratic in theta
+        loc, _, _ = blocks(t1, t2)
+        shape = loc.shape[:-2] + (2, 2, 2)
+        return (np.zeros(shape + (1, 1)), np.zeros(shape + (1, 2)), np.zeros(shape + (2, 2)))
+
     def connection(t1, t2, *_):
         loc, cpl, _ = blocks(t1, t2)
         return cpl / loc
 
     module = types.SimpleNamespace(inertia_blocks=blocks, inertia_blocks_d1=d1,
-                                   inertia_blocks_d2=d2, connection=connection, POINTS=(),
+                                   inertia_blocks_d2=d2,
+                                   inertia_blocks_d3=d3, connection=connection, POINTS=(),
                                    GROUP_ROWS=("y",))
     frame = Frame("plane", ("y",), module)
     return Model("constant", "M = I, F = F0", ("theta1", "theta2"), {"plane": frame},

@@ -1,9 +1,9 @@
 """Generated model code. DO NOT EDIT: regenerate with `geoflap derive`.
 
-Source: derivations/*.py, sha256 bf72dce9434982696d6be926437244b54a1cc277f1de2660e2ead0aa1609796a
+Source: derivations/*.py, sha256 987345511977f640e757483e0dadc9abb65c946c3d6f754dc2bad3fc146d38b0
 """
 
-SOURCE_SHA256 = 'bf72dce9434982696d6be926437244b54a1cc277f1de2660e2ead0aa1609796a'
+SOURCE_SHA256 = '987345511977f640e757483e0dadc9abb65c946c3d6f754dc2bad3fc146d38b0'
 
 #: (model, frame) -> module name in this package
 MODULES = {

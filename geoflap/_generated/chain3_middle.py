@@ -3,7 +3,7 @@
 DO NOT EDIT. Regenerate with `geoflap derive`; `geoflap derive --check` fails when
 this file is stale.
 
-Source: derivations/*.py, sha256 bf72dce9434982696d6be926437244b54a1cc277f1de2660e2ead0aa1609796a
+Source: derivations/*.py, sha256 987345511977f640e757483e0dadc9abb65c946c3d6f754dc2bad3fc146d38b0
 Group rows: x, y, beta; shape variables: alpha1, alpha2 (arguments theta1, theta2).
 Inertia blocks are polynomials in c1, s1 = cos, sin(theta1) and c2, s2 = cos, sin(theta2).
 """
@@ -15,7 +15,7 @@ FRAME = 'middle'
 GROUP_ROWS = ('x', 'y', 'beta')
 N_LINKS = 3
 POINTS = ('middle_centre',)
-SOURCE_SHA256 = 'bf72dce9434982696d6be926437244b54a1cc277f1de2660e2ead0aa1609796a'
+SOURCE_SHA256 = '987345511977f640e757483e0dadc9abb65c946c3d6f754dc2bad3fc146d38b0'
 
 
 def _as_arrays(*args):
@@ -267,6 +267,198 @@ def inertia_blocks_d2(theta1, theta2, J, m1, m2, l):
     ddI_shp[..., 1, 1, 1, 0] = 0
     ddI_shp[..., 1, 1, 1, 1] = 0
     return ddI_loc, ddI_cpl, ddI_shp
+
+
+def inertia_blocks_d3(theta1, theta2, J, m1, m2, l):
+    """Third derivatives d3/dtheta_i dtheta_j dtheta_k before the block axes. Arguments: theta1, theta2 (rad, arrays broadcast together), J, m1, m2, l."""
+    theta1, theta2, J, m1, m2, l, = _as_arrays(theta1, theta2, J, m1, m2, l)
+    _shape = np.broadcast_shapes(theta1.shape, theta2.shape, J.shape, m1.shape, m2.shape, l.shape)
+    c1, s1 = np.cos(theta1), np.sin(theta1)
+    c2, s2 = np.cos(theta2), np.sin(theta2)
+    x0 = 8*m1
+    x1 = -8*m2 + x0
+    x2 = c1*s1
+    x3 = 4*m1
+    x4 = 4*m2
+    x5 = c1**2
+    x6 = x1*x5 - x3 + x4
+    x7 = -8*l*m2 + l*x0
+    x8 = -x7
+    x9 = l*m2
+    x10 = c1*x9
+    x11 = l*x3 - l*x4
+    x12 = x10 + x11 + x5*x8
+    x13 = -x1
+    x14 = s1*x9
+    x15 = -x14 + x2*x7
+    x16 = l**2
+    x17 = m2*x16
+    x18 = s1*x17
+    x19 = 8*m2*x16 - x0*x16
+    x20 = c2*s2
+    x21 = c2**2
+    x22 = x13*x21 + x3 - x4
+    x23 = c2*x9
+    x24 = x11 + x21*x8 + x23
+    x25 = s2*x9
+    x26 = x20*x8 + x25
+    x27 = s2*x17
+    dddI_loc = np.empty(_shape + (2, 2, 2, 3, 3))
+    dddI_loc[..., 0, 0, 0, 0, 0] = x1*x2
+    dddI_loc[..., 0, 0, 0, 0, 1] = x6
+    dddI_loc[..., 0, 0, 0, 0, 2] = x12
+    dddI_loc[..., 0, 0, 0, 1, 0] = x6
+    dddI_loc[..., 0, 0, 0, 1, 1] = x13*x2
+    dddI_loc[..., 0, 0, 0, 1, 2] = x15
+    dddI_loc[..., 0, 0, 0, 2, 0] = x12
+    dddI_loc[..., 0, 0, 0, 2, 1] = x15
+    dddI_loc[..., 0, 0, 0, 2, 2] = 2*x18 + x19*x2
+    dddI_loc[..., 0, 0, 1, 0, 0] = 0
+    dddI_loc[..., 0, 0, 1, 0, 1] = 0
+    dddI_loc[..., 0, 0, 1, 0, 2] = 0
+    dddI_loc[..., 0, 0, 1, 1, 0] = 0
+    dddI_loc[..., 0, 0, 1, 1, 1] = 0
+    dddI_loc[..., 0, 0, 1, 1, 2] = 0
+    dddI_loc[..., 0, 0, 1, 2, 0] = 0
+    dddI_loc[..., 0, 0, 1, 2, 1] = 0
+    dddI_loc[..., 0, 0, 1, 2, 2] = 0
+    dddI_loc[..., 0, 1, 0, 0, 0] = 0
+    dddI_loc[..., 0, 1, 0, 0, 1] = 0
+    dddI_loc[..., 0, 1, 0, 0, 2] = 0
+    dddI_loc[..., 0, 1, 0, 1, 0] = 0
+    dddI_loc[..., 0, 1, 0, 1, 1] = 0
+    dddI_loc[..., 0, 1, 0, 1, 2] = 0
+    dddI_loc[..., 0, 1, 0, 2, 0] = 0
+    dddI_loc[..., 0, 1, 0, 2, 1] = 0
+    dddI_loc[..., 0, 1, 0, 2, 2] = 0
+    dddI_loc[..., 0, 1, 1, 0, 0] = 0
+    dddI_loc[..., 0, 1, 1, 0, 1] = 0
+    dddI_loc[..., 0, 1, 1, 0, 2] = 0
+    dddI_loc[..., 0, 1, 1, 1, 0] = 0
+    dddI_loc[..., 0, 1, 1, 1, 1] = 0
+    dddI_loc[..., 0, 1, 1, 1, 2] = 0
+    dddI_loc[..., 0, 1, 1, 2, 0] = 0
+    dddI_loc[..., 0, 1, 1, 2, 1] = 0
+    dddI_loc[..., 0, 1, 1, 2, 2] = 0
+    dddI_loc[..., 1, 0, 0, 0, 0] = 0
+    dddI_loc[..., 1, 0, 0, 0, 1] = 0
+    dddI_loc[..., 1, 0, 0, 0, 2] = 0
+    dddI_loc[..., 1, 0, 0, 1, 0] = 0
+    dddI_loc[..., 1, 0, 0, 1, 1] = 0
+    dddI_loc[..., 1, 0, 0, 1, 2] = 0
+    dddI_loc[..., 1, 0, 0, 2, 0] = 0
+    dddI_loc[..., 1, 0, 0, 2, 1] = 0
+    dddI_loc[..., 1, 0, 0, 2, 2] = 0
+    dddI_loc[..., 1, 0, 1, 0, 0] = 0
+    dddI_loc[..., 1, 0, 1, 0, 1] = 0
+    dddI_loc[..., 1, 0, 1, 0, 2] = 0
+    dddI_loc[..., 1, 0, 1, 1, 0] = 0
+    dddI_loc[..., 1, 0, 1, 1, 1] = 0
+    dddI_loc[..., 1, 0, 1, 1, 2] = 0
+    dddI_loc[..., 1, 0, 1, 2, 0] = 0
+    dddI_loc[..., 1, 0, 1, 2, 1] = 0
+    dddI_loc[..., 1, 0, 1, 2, 2] = 0
+    dddI_loc[..., 1, 1, 0, 0, 0] = 0
+    dddI_loc[..., 1, 1, 0, 0, 1] = 0
+    dddI_loc[..., 1, 1, 0, 0, 2] = 0
+    dddI_loc[..., 1, 1, 0, 1, 0] = 0
+    dddI_loc[..., 1, 1, 0, 1, 1] = 0
+    dddI_loc[..., 1, 1, 0, 1, 2] = 0
+    dddI_loc[..., 1, 1, 0, 2, 0] = 0
+    dddI_loc[..., 1, 1, 0, 2, 1] = 0
+    dddI_loc[..., 1, 1, 0, 2, 2] = 0
+    dddI_loc[..., 1, 1, 1, 0, 0] = x1*x20
+    dddI_loc[..., 1, 1, 1, 0, 1] = x22
+    dddI_loc[..., 1, 1, 1, 0, 2] = x24
+    dddI_loc[..., 1, 1, 1, 1, 0] = x22
+    dddI_loc[..., 1, 1, 1, 1, 1] = x13*x20
+    dddI_loc[..., 1, 1, 1, 1, 2] = x26
+    dddI_loc[..., 1, 1, 1, 2, 0] = x24
+    dddI_loc[..., 1, 1, 1, 2, 1] = x26
+    dddI_loc[..., 1, 1, 1, 2, 2] = x19*x20 + 2*x27
+    dddI_cpl = np.empty(_shape + (2, 2, 2, 3, 2))
+    dddI_cpl[..., 0, 0, 0, 0, 0] = -x10
+    dddI_cpl[..., 0, 0, 0, 0, 1] = 0
+    dddI_cpl[..., 0, 0, 0, 1, 0] = x14
+    dddI_cpl[..., 0, 0, 0, 1, 1] = 0
+    dddI_cpl[..., 0, 0, 0, 2, 0] = -x18
+    dddI_cpl[..., 0, 0, 0, 2, 1] = 0
+    dddI_cpl[..., 0, 0, 1, 0, 0] = 0
+    dddI_cpl[..., 0, 0, 1, 0, 1] = 0
+    dddI_cpl[..., 0, 0, 1, 1, 0] = 0
+    dddI_cpl[..., 0, 0, 1, 1, 1] = 0
+    dddI_cpl[..., 0, 0, 1, 2, 0] = 0
+    dddI_cpl[..., 0, 0, 1, 2, 1] = 0
+    dddI_cpl[..., 0, 1, 0, 0, 0] = 0
+    dddI_cpl[..., 0, 1, 0, 0, 1] = 0
+    dddI_cpl[..., 0, 1, 0, 1, 0] = 0
+    dddI_cpl[..., 0, 1, 0, 1, 1] = 0
+    dddI_cpl[..., 0, 1, 0, 2, 0] = 0
+    dddI_cpl[..., 0, 1, 0, 2, 1] = 0
+    dddI_cpl[..., 0, 1, 1, 0, 0] = 0
+    dddI_cpl[..., 0, 1, 1, 0, 1] = 0
+    dddI_cpl[..., 0, 1, 1, 1, 0] = 0
+    dddI_cpl[..., 0, 1, 1, 1, 1] = 0
+    dddI_cpl[..., 0, 1, 1, 2, 0] = 0
+    dddI_cpl[..., 0, 1, 1, 2, 1] = 0
+    dddI_cpl[..., 1, 0, 0, 0, 0] = 0
+    dddI_cpl[..., 1, 0, 0, 0, 1] = 0
+    dddI_cpl[..., 1, 0, 0, 1, 0] = 0
+    dddI_cpl[..., 1, 0, 0, 1, 1] = 0
+    dddI_cpl[..., 1, 0, 0, 2, 0] = 0
+    dddI_cpl[..., 1, 0, 0, 2, 1] = 0
+    dddI_cpl[..., 1, 0, 1, 0, 0] = 0
+    dddI_cpl[..., 1, 0, 1, 0, 1] = 0
+    dddI_cpl[..., 1, 0, 1, 1, 0] = 0
+    dddI_cpl[..., 1, 0, 1, 1, 1] = 0
+    dddI_cpl[..., 1, 0, 1, 2, 0] = 0
+    dddI_cpl[..., 1, 0, 1, 2, 1] = 0
+    dddI_cpl[..., 1, 1, 0, 0, 0] = 0
+    dddI_cpl[..., 1, 1, 0, 0, 1] = 0
+    dddI_cpl[..., 1, 1, 0, 1, 0] = 0
+    dddI_cpl[..., 1, 1, 0, 1, 1] = 0
+    dddI_cpl[..., 1, 1, 0, 2, 0] = 0
+    dddI_cpl[..., 1, 1, 0, 2, 1] = 0
+    dddI_cpl[..., 1, 1, 1, 0, 0] = 0
+    dddI_cpl[..., 1, 1, 1, 0, 1] = x23
+    dddI_cpl[..., 1, 1, 1, 1, 0] = 0
+    dddI_cpl[..., 1, 1, 1, 1, 1] = x25
+    dddI_cpl[..., 1, 1, 1, 2, 0] = 0
+    dddI_cpl[..., 1, 1, 1, 2, 1] = x27
+    dddI_shp = np.empty(_shape + (2, 2, 2, 2, 2))
+    dddI_shp[..., 0, 0, 0, 0, 0] = 0
+    dddI_shp[..., 0, 0, 0, 0, 1] = 0
+    dddI_shp[..., 0, 0, 0, 1, 0] = 0
+    dddI_shp[..., 0, 0, 0, 1, 1] = 0
+    dddI_shp[..., 0, 0, 1, 0, 0] = 0
+    dddI_shp[..., 0, 0, 1, 0, 1] = 0
+    dddI_shp[..., 0, 0, 1, 1, 0] = 0
+    dddI_shp[..., 0, 0, 1, 1, 1] = 0
+    dddI_shp[..., 0, 1, 0, 0, 0] = 0
+    dddI_shp[..., 0, 1, 0, 0, 1] = 0
+    dddI_shp[..., 0, 1, 0, 1, 0] = 0
+    dddI_shp[..., 0, 1, 0, 1, 1] = 0
+    dddI_shp[..., 0, 1, 1, 0, 0] = 0
+    dddI_shp[..., 0, 1, 1, 0, 1] = 0
+    dddI_shp[..., 0, 1, 1, 1, 0] = 0
+    dddI_shp[..., 0, 1, 1, 1, 1] = 0
+    dddI_shp[..., 1, 0, 0, 0, 0] = 0
+    dddI_shp[..., 1, 0, 0, 0, 1] = 0
+    dddI_shp[..., 1, 0, 0, 1, 0] = 0
+    dddI_shp[..., 1, 0, 0, 1, 1] = 0
+    dddI_shp[..., 1, 0, 1, 0, 0] = 0
+    dddI_shp[..., 1, 0, 1, 0, 1] = 0
+    dddI_shp[..., 1, 0, 1, 1, 0] = 0
+    dddI_shp[..., 1, 0, 1, 1, 1] = 0
+    dddI_shp[..., 1, 1, 0, 0, 0] = 0
+    dddI_shp[..., 1, 1, 0, 0, 1] = 0
+    dddI_shp[..., 1, 1, 0, 1, 0] = 0
+    dddI_shp[..., 1, 1, 0, 1, 1] = 0
+    dddI_shp[..., 1, 1, 1, 0, 0] = 0
+    dddI_shp[..., 1, 1, 1, 0, 1] = 0
+    dddI_shp[..., 1, 1, 1, 1, 0] = 0
+    dddI_shp[..., 1, 1, 1, 1, 1] = 0
+    return dddI_loc, dddI_cpl, dddI_shp
 
 
 def inertia_blocks_with_d1(theta1, theta2, J, m1, m2, l):

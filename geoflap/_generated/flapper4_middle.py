@@ -3,7 +3,7 @@
 DO NOT EDIT. Regenerate with `geoflap derive`; `geoflap derive --check` fails when
 this file is stale.
 
-Source: derivations/*.py, sha256 bf72dce9434982696d6be926437244b54a1cc277f1de2660e2ead0aa1609796a
+Source: derivations/*.py, sha256 987345511977f640e757483e0dadc9abb65c946c3d6f754dc2bad3fc146d38b0
 Group rows: y; shape variables: theta1, theta2 (arguments theta1, theta2).
 Inertia blocks are polynomials in c1, s1 = cos, sin(theta1) and c2, s2 = cos, sin(theta2/2).
 """
@@ -15,7 +15,7 @@ FRAME = 'middle'
 GROUP_ROWS = ('y',)
 N_LINKS = 4
 POINTS = ('middle_joint',)
-SOURCE_SHA256 = 'bf72dce9434982696d6be926437244b54a1cc277f1de2660e2ead0aa1609796a'
+SOURCE_SHA256 = '987345511977f640e757483e0dadc9abb65c946c3d6f754dc2bad3fc146d38b0'
 
 
 def _as_arrays(*args):
@@ -181,6 +181,116 @@ def inertia_blocks_d2(theta1, theta2, J, m1, m2, l):
     ddI_shp[..., 1, 1, 1, 0] = 0
     ddI_shp[..., 1, 1, 1, 1] = 0
     return ddI_loc, ddI_cpl, ddI_shp
+
+
+def inertia_blocks_d3(theta1, theta2, J, m1, m2, l):
+    """Third derivatives d3/dtheta_i dtheta_j dtheta_k before the block axes. Arguments: theta1, theta2 (rad, arrays broadcast together), J, m1, m2, l."""
+    theta1, theta2, J, m1, m2, l, = _as_arrays(theta1, theta2, J, m1, m2, l)
+    _shape = np.broadcast_shapes(theta1.shape, theta2.shape, J.shape, m1.shape, m2.shape, l.shape)
+    c1, s1 = np.cos(theta1), np.sin(theta1)
+    c2, s2 = np.cos(0.5 * theta2), np.sin(0.5 * theta2)
+    x0 = 16*m1
+    x1 = -16*m2 + x0
+    x2 = c1*s1
+    x3 = c2*s2
+    x4 = -32*m1 + 32*m2
+    x5 = c2**2*x2
+    x6 = c1**2
+    x7 = x3*x6
+    x8 = 8*m1
+    x9 = 8*m2
+    x10 = x8 - x9
+    x11 = -x1
+    x12 = x10*x2 + x10*x3 + x11*x5 + x11*x7
+    x13 = 4*m1
+    x14 = -4*m2 + x13
+    x15 = -x10
+    x16 = x14*x2 + x14*x3 + x15*x5 + x15*x7
+    x17 = 2*m1
+    x18 = 2*m2
+    x19 = -x14
+    x20 = l*x18
+    x21 = c1*s2
+    x22 = c2*s1
+    x23 = 16*l*m2 - l*x0
+    x24 = s2*x6
+    x25 = c2*x2
+    x26 = l*m2
+    x27 = x21*x26 + x22*x26
+    x28 = 4*l*m2 - l*x13
+    x29 = (1/2)*x26
+    x30 = x21*x29 + x22*x29
+    x31 = s2*(l*x17 - x20) + x24*x28 + x25*x28 + x30
+    x32 = l*m1
+    x33 = l*m2 - x32
+    x34 = (1/4)*x26
+    x35 = x21*x34 + x22*x34
+    x36 = s2*(-x29 + (1/2)*x32) + x24*x33 + x25*x33 + x35
+    x37 = (1/8)*x26
+    x38 = (1/4)*x32
+    x39 = (1/4)*l*m2 - x38
+    x40 = l**2
+    x41 = s1*x18*x40
+    dddI_loc = np.empty(_shape + (2, 2, 2, 1, 1))
+    dddI_loc[..., 0, 0, 0, 0, 0] = x1*x2 + x1*x3 + x4*x5 + x4*x7
+    dddI_loc[..., 0, 0, 1, 0, 0] = x12
+    dddI_loc[..., 0, 1, 0, 0, 0] = x12
+    dddI_loc[..., 0, 1, 1, 0, 0] = x16
+    dddI_loc[..., 1, 0, 0, 0, 0] = x12
+    dddI_loc[..., 1, 0, 1, 0, 0] = x16
+    dddI_loc[..., 1, 1, 0, 0, 0] = x16
+    dddI_loc[..., 1, 1, 1, 0, 0] = x19*x5 + x19*x7 + x2*(x17 - x18)
+    dddI_cpl = np.empty(_shape + (2, 2, 2, 1, 2))
+    dddI_cpl[..., 0, 0, 0, 0, 0] = x20*x21 + x20*x22
+    dddI_cpl[..., 0, 0, 0, 0, 1] = s2*(l*x8 - l*x9) + x23*x24 + x23*x25 + x27
+    dddI_cpl[..., 0, 0, 1, 0, 0] = x27
+    dddI_cpl[..., 0, 0, 1, 0, 1] = x31
+    dddI_cpl[..., 0, 1, 0, 0, 0] = x27
+    dddI_cpl[..., 0, 1, 0, 0, 1] = x31
+    dddI_cpl[..., 0, 1, 1, 0, 0] = x30
+    dddI_cpl[..., 0, 1, 1, 0, 1] = x36
+    dddI_cpl[..., 1, 0, 0, 0, 0] = x27
+    dddI_cpl[..., 1, 0, 0, 0, 1] = x31
+    dddI_cpl[..., 1, 0, 1, 0, 0] = x30
+    dddI_cpl[..., 1, 0, 1, 0, 1] = x36
+    dddI_cpl[..., 1, 1, 0, 0, 0] = x30
+    dddI_cpl[..., 1, 1, 0, 0, 1] = x36
+    dddI_cpl[..., 1, 1, 1, 0, 0] = x35
+    dddI_cpl[..., 1, 1, 1, 0, 1] = s2*(x37 + x38) + x21*x37 + x22*x37 + x24*x39 + x25*x39
+    dddI_shp = np.empty(_shape + (2, 2, 2, 2, 2))
+    dddI_shp[..., 0, 0, 0, 0, 0] = 0
+    dddI_shp[..., 0, 0, 0, 0, 1] = x41
+    dddI_shp[..., 0, 0, 0, 1, 0] = x41
+    dddI_shp[..., 0, 0, 0, 1, 1] = x2*(16*m2*x40 - x0*x40) + x41
+    dddI_shp[..., 0, 0, 1, 0, 0] = 0
+    dddI_shp[..., 0, 0, 1, 0, 1] = 0
+    dddI_shp[..., 0, 0, 1, 1, 0] = 0
+    dddI_shp[..., 0, 0, 1, 1, 1] = 0
+    dddI_shp[..., 0, 1, 0, 0, 0] = 0
+    dddI_shp[..., 0, 1, 0, 0, 1] = 0
+    dddI_shp[..., 0, 1, 0, 1, 0] = 0
+    dddI_shp[..., 0, 1, 0, 1, 1] = 0
+    dddI_shp[..., 0, 1, 1, 0, 0] = 0
+    dddI_shp[..., 0, 1, 1, 0, 1] = 0
+    dddI_shp[..., 0, 1, 1, 1, 0] = 0
+    dddI_shp[..., 0, 1, 1, 1, 1] = 0
+    dddI_shp[..., 1, 0, 0, 0, 0] = 0
+    dddI_shp[..., 1, 0, 0, 0, 1] = 0
+    dddI_shp[..., 1, 0, 0, 1, 0] = 0
+    dddI_shp[..., 1, 0, 0, 1, 1] = 0
+    dddI_shp[..., 1, 0, 1, 0, 0] = 0
+    dddI_shp[..., 1, 0, 1, 0, 1] = 0
+    dddI_shp[..., 1, 0, 1, 1, 0] = 0
+    dddI_shp[..., 1, 0, 1, 1, 1] = 0
+    dddI_shp[..., 1, 1, 0, 0, 0] = 0
+    dddI_shp[..., 1, 1, 0, 0, 1] = 0
+    dddI_shp[..., 1, 1, 0, 1, 0] = 0
+    dddI_shp[..., 1, 1, 0, 1, 1] = 0
+    dddI_shp[..., 1, 1, 1, 0, 0] = 0
+    dddI_shp[..., 1, 1, 1, 0, 1] = 0
+    dddI_shp[..., 1, 1, 1, 1, 0] = 0
+    dddI_shp[..., 1, 1, 1, 1, 1] = 0
+    return dddI_loc, dddI_cpl, dddI_shp
 
 
 def inertia_blocks_with_d1(theta1, theta2, J, m1, m2, l):
