@@ -363,6 +363,24 @@ class Polygon:
             np.maximum(out, t[..., 0] * g1 + t[..., 1] * g2 - hi, out=out)
         return out
 
+    def project(self, theta) -> np.ndarray:
+        """The nearest admissible shapes ``(..., 2)``: points inside are returned unchanged,
+        points outside go to the closest point of the closest edge segment (exact Euclidean
+        projection onto the convex polygon)."""
+        t = np.array(as_shapes(theta), dtype=float)
+        out = self.violation(t) > 0
+        if not np.any(out):
+            return t
+        p = t[out]  # (P, 2)
+        a, b = self.vertices, np.roll(self.vertices, -1, axis=0)  # edges a -> b, (E, 2)
+        e = b - a
+        s = np.clip(np.einsum("pei,ei->pe", p[:, None, :] - a, e) / np.sum(e * e, axis=1),
+                    0.0, 1.0)
+        near = a + s[..., None] * e  # (P, E, 2)
+        best = np.argmin(np.sum((near - p[:, None, :]) ** 2, axis=-1), axis=1)
+        t[out] = near[np.arange(p.shape[0]), best]
+        return t
+
     def margin(self, theta) -> np.ndarray:
         """``(...,)``: ``min_i (h - G theta)_i``; inside, the Euclidean distance to the
         boundary; outside, minus the largest violation (negative)."""

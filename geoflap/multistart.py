@@ -285,19 +285,25 @@ def loop_distance(a: np.ndarray, b: np.ndarray) -> float:
     return math.sqrt(max(norms - 2.0 * best, 0.0))
 
 
+_FINISHED = (Status.CONVERGED, Status.DEGENERATE)
+
+
 def cluster(results: Sequence[StartResult], value_rtol: float = 1e-3,
             shape_tol: float = 0.05) -> tuple[Minimum, ...]:
     """Cluster finished results (finite value) into ranked local minima.
 
     In order of value (ties by start index) each result joins the first cluster whose best
     member has a value within ``value_rtol`` relative and a loop within ``shape_tol`` rad
-    (:func:`loop_distance`), or starts a new one.
+    (:func:`loop_distance`), or starts a new one. Finished runs (converged, or degenerate:
+    shrinking to a point) rank before unfinished ones (iteration limit, collapsed trust
+    region, solver failure), whatever their values: an unfinished distance run can have a
+    lower effort only because it has not reached ``D0`` yet.
     """
     if not value_rtol >= 0 or not shape_tol >= 0:
         raise ValueError(f"value_rtol and shape_tol must be >= 0, got {value_rtol!r} and "
                          f"{shape_tol!r}")
     done = [r for r in results if r.result is not None and math.isfinite(r.value)]
-    done.sort(key=lambda r: (r.value, r.index))
+    done.sort(key=lambda r: (r.result.status not in _FINISHED, r.value, r.index))
     groups: list[list[StartResult]] = []
     for r in done:
         for g in groups:

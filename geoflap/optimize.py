@@ -26,8 +26,10 @@ Lagrangian for ``distance``; exact second derivatives of ``C`` from
 :func:`geoflap.discrete.cost_hessian`, of ``D`` for abelian frames) made positive
 semidefinite by :func:`_convexify`.
 Steps are accepted on the true objective (ratio, or ``C + sigma |D - D0|``) with a standard
-trust-region ratio test. One OSQP problem is set up per run and updated in place (fixed
-sparsity, warm start).
+trust-region ratio test; a rejected ratio step is first backtracked (``t = 1/2, 1/4``, which
+stays admissible since the polygon is convex) before a new QP is paid for. One OSQP problem is
+set up per run and updated in place (fixed sparsity, warm start), with a second, robustly
+configured one for the QPs the fast settings leave unsolved (:class:`_QP`).
 """
 
 from __future__ import annotations
@@ -186,27 +188,44 @@ class _QP:
         self.A.sort_indices()
         last = self.A.shape[0] - 1
         self.row_slots = np.nonzero(self.A.indices == last)[0]  # one per column, in order
-        self.solver: osqp.OSQP | None = None
-        # a loose ADMM tolerance with polishing: the polished solution solves the KKT system
-        # of the guessed active set exactly, which is what the tail of the SCP needs, at a
-        # fraction of the ADMM iterations a tight tolerance takes on this ill-conditioned QP
-        self._polish = True
-        self._eps = 1e-5
+        self._solvers: dict[str, osqp.OSQP] = {}
+        self.fallbacks = 0  # QPs the fast settings did not solve (for the record)
+
+    #: ADMM settings, tried in order. Loose tolerance with polishing: the polished solution
+    #: solves the KKT system of the guessed active set exactly. ``fast``: no Ruiz
+    #: equilibration (on these QPs, whose Hessian spans ~12 decades, it makes ADMM 2.5x
+    #: slower) and a capped iteration count; ``robust``: OSQP's defaults at a tighter
+    #: tolerance, for the few QPs the first leaves unsolved.
+    SETTINGS = {
+        "fast": dict(scaling=0, rho=1.0, eps_abs=1e-5, eps_rel=1e-5, max_iter=4000),
+        "robust": dict(eps_abs=1e-7, eps_rel=1e-7, max_iter=40000),
+    }
+
+    def _run(self, name: str, px, c, lower, upper):
+        solver = self._solvers.get(name)
+        if solver is None:
+            P = sparse.csc_matrix((px, self.pattern.indices, self.pattern.indptr),
+                                  shape=self.pattern.shape)
+            solver = self._solvers[name] = osqp.OSQP()
+            solver.setup(P, c, self.A, lower, upper, verbose=False, polishing=True,
+                         warm_starting=True, adaptive_rho=True, **self.SETTINGS[name])
+        else:
+            solver.update(Px=px, q=c, l=lower, u=upper, Ax=self.A.data)
+        return solver.solve(raise_error=False)  # failures become a Status
 
     def solve(self, H: np.ndarray, c: np.ndarray, lower: np.ndarray, upper: np.ndarray,
               row: np.ndarray):
+        """Solve the QP; fall back to the robust settings when the fast ones fail or
+        return a step the model itself rates worse than no step (an inaccurate solve)."""
         px = H[self.p_rows, self.p_cols]
         self.A.data[self.row_slots] = row
-        if self.solver is None:
-            P = sparse.csc_matrix((px, self.pattern.indices, self.pattern.indptr),
-                                  shape=self.pattern.shape)
-            self.solver = osqp.OSQP()
-            self.solver.setup(P, c, self.A, lower, upper, verbose=False, eps_abs=self._eps,
-                              eps_rel=self._eps, max_iter=40000, polishing=self._polish,
-                              warm_starting=True, adaptive_rho=True)
-        else:
-            self.solver.update(Px=px, q=c, l=lower, u=upper, Ax=self.A.data)
-        return self.solver.solve(raise_error=False)  # failures become a Status
+        res = self._run("fast", px, c, lower, upper)
+        if res.info.status_val in (1, 2):
+            d = res.x
+            if -(0.5 * d @ (H @ d) + c @ d) > 0 or not np.any(d):
+                return res
+        self.fallbacks += 1
+        return self._run("robust", px, c, lower, upper)
 
 
 @dataclass
@@ -228,28 +247,54 @@ def _evaluate(problem: Problem, q: np.ndarray) -> _Eval:
     return _Eval(C, grad, H, D, grad_D, hess_D)
 
 
-def _convexify(H: np.ndarray, normals: np.ndarray | None = None) -> np.ndarray:
+def _is_psd(H: np.ndarray, tol: float) -> bool:
+    """``H + tol I`` is positive definite (a Cholesky factorisation exists)."""
+    try:
+        np.linalg.cholesky(H + tol * np.eye(H.shape[0]))
+    except np.linalg.LinAlgError:
+        return False
+    return True
+
+
+def _convexify(H: np.ndarray, normals: np.ndarray | None = None,
+               shift: bool = True) -> np.ndarray:
     """A positive semidefinite model Hessian that keeps the curvature that matters.
 
-    First ``H + gamma N^T N`` with ``N`` the normals of the constraints active at the last
-    QP: this leaves the reduced Hessian on their tangent space unchanged and, when that is
-    positive definite, is PSD for ``gamma`` large enough (Finsler's lemma). Failing that,
-    the projection onto the PSD cone (negative eigenvalues set to zero).
+    With ``N`` the normals of the constraints active at the last QP and ``Z`` a basis of
+    their null space (the tangent space the step moves in while they stay active):
+
+    1. (``shift``) the reduced Hessian ``Z^T H Z`` is shifted by ``mu Z Z^T`` just enough to
+       make it positive definite (``mu = 0`` at a regular minimum), so the model is exact
+       along the active face up to that shift: Newton steps along the face, not the crawl
+       at trust-region ratio 2 that the PSD projection gave on a slightly indefinite face;
+    2. then ``+ gamma N^T N``, which leaves the reduced Hessian unchanged and makes the whole
+       matrix positive definite for ``gamma`` large enough (Finsler's lemma).
+
+    Without active constraints, or if that fails, the projection onto the PSD cone
+    (negative eigenvalues raised to a tiny positive floor).
     """
     H = 0.5 * (H + H.T)
     scale = max(float(np.abs(H).max()), 1e-300)
-    if float(np.linalg.eigvalsh(H)[0]) >= -1e-12 * scale:
+    tol = 1e-12 * scale
+    if _is_psd(H, tol):
         return H
-    if normals is not None and normals.shape[0]:
+    if normals is not None and 0 < normals.shape[0] < H.shape[0]:
+        _, sv, vt = np.linalg.svd(normals)
+        rank = int(np.sum(sv > 1e-10 * sv[0]))
+        if shift:
+            Z = vt[rank:].T
+            low = float(np.linalg.eigvalsh(Z.T @ H @ Z)[0])
+            if low < 1e-9 * scale:
+                H = H + (1e-9 * scale - low) * (Z @ Z.T)
         NtN = normals.T @ normals
         gamma = scale
-        for _ in range(8):
+        for _ in range(12):
             trial = H + gamma * NtN
-            if float(np.linalg.eigvalsh(trial)[0]) >= -1e-12 * scale:
+            if _is_psd(trial, tol):
                 return trial
             gamma *= 4.0
     lam, vec = np.linalg.eigh(H)
-    return (vec * np.maximum(lam, 1e-12 * scale)) @ vec.T
+    return (vec * np.maximum(lam, tol)) @ vec.T
 
 
 def _merit(problem: Problem, ev: _Eval, sign: float, sigma: float) -> float:
@@ -328,7 +373,9 @@ def _optimize_stroke(
             c = ev.grad_C
             # Lagrangian Hessian of C + y D (y: the displacement row's multiplier)
             H = ev.H if ev.hess_D is None else ev.H + y_D * ev.hess_D
-            H = _convexify(H, normals)
+            # no tangent shift: with the equality row it changes the predicted decrease of
+            # the penalty merit, and the trust region then collapses (measured)
+            H = _convexify(H, normals, shift=False)
             row = ev.grad_D
             # move towards D0 only as far as the trust region can reach (composite step)
             reach = 0.5 * rho * float(np.sum(np.abs(ev.grad_D)))
@@ -374,7 +421,8 @@ def _optimize_stroke(
         if problem.objective == "distance":
             # the achieved linear change of D may be less than D0 - D (clipped target)
             predicted -= sigma * abs(ev.D + float(row @ d) - problem.distance)
-        q_new = q + d.reshape(n, 2)
+        # ADMM meets the polygon rows only to its tolerance: put stray nodes back on it
+        q_new = poly.project(q + d.reshape(n, 2))
         ev_new = _evaluate(problem, q_new)
         merit_new = _merit(problem, ev_new, sign, sigma)
         if problem.objective == "distance" and merit_new > merit - 0.1 * predicted:
@@ -391,6 +439,20 @@ def _optimize_stroke(
         actual = merit - merit_new
         ratio = actual / predicted if predicted > 0 else -np.inf
         step = float(np.max(np.abs(d)))
+        if ratio <= 0.1 and problem.objective != "distance" and predicted > 0:
+            # backtrack along the rejected step (it stays admissible: the polygon is convex)
+            # before paying for another QP; the model's decrease scales as t |c.d| - t^2 ...
+            quad, lin = 0.5 * float(d @ (H @ d)), float(c @ d)
+            for t in (0.5, 0.25):
+                pred_t = -(t * t * quad + t * lin)
+                q_t = poly.project(q + t * d.reshape(n, 2))
+                ev_t = _evaluate(problem, q_t)
+                merit_t = _merit(problem, ev_t, sign, sigma)
+                if pred_t > 0 and (merit - merit_t) / pred_t > 0.1:
+                    q_new, ev_new, merit_new = q_t, ev_t, merit_t
+                    predicted, ratio = pred_t, (merit - merit_t) / pred_t
+                    step, rho = t * step, t * step
+                    break
         # first-order (KKT) residual of the discrete problem at q: c + A^T y over the polygon
         # and displacement rows only (box multipliers vanish at a true stationary point)
         y = res.y

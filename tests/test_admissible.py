@@ -469,3 +469,17 @@ def test_grid_layout_and_other_model():
         collision_free("flapper4", params, (0.0, 0.0), joint_clearance=-1.0)
     with pytest.raises(ValueError, match="theta"):
         collision_free("flapper4", params, (0.0, np.nan))
+
+
+@pytest.mark.parametrize("poly", [diamond(), box([-1, -2], [2, 0.5]), thin_link_set()])
+def test_projection_is_the_nearest_admissible_point(poly):
+    """Inside points stay; outside points land on the polygon with ``(x - p).(y - p) <= 0``
+    for every vertex ``y`` (the variational inequality of the projection onto a convex set)."""
+    x = np.random.default_rng(11).uniform(-5, 5, (400, 2))
+    p = poly.project(x)
+    assert np.all(poly.violation(p) <= 1e-12)
+    inside = poly.contains(x)
+    np.testing.assert_array_equal(p[inside], x[inside])
+    gap = np.einsum("pi,pvi->pv", x - p, poly.vertices[None] - p[:, None])
+    assert np.all(gap[~inside] <= 1e-12 * np.abs(x).max() ** 2)
+    assert np.all(np.abs(poly.margin(p[~inside])) <= 1e-12)  # on the boundary

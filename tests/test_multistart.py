@@ -26,7 +26,7 @@ from geoflap.multistart import (
     run_start,
     scan,
 )
-from geoflap.optimize import Problem
+from geoflap.optimize import Problem, Status
 from geoflap.stroke import Stroke
 
 SMALL = {"starts": 4, "nodes": 16, "max_iter": 30, "seed": 0, "progress": False}
@@ -214,14 +214,31 @@ def test_cluster_merges_shifted_copies_and_ranks(reference):
         moved = dataclasses.replace(r.result, stroke=r.result.stroke.shifted(5))
         copies.append(StartResult(r.index + 10, r.initial, moved))
     minima = cluster(list(reference.results) + copies)
-    assert [m.count for m in minima] == [2] * len(reference.minima)
+    # every minimum gains the shifted copies of its own members, and only those
+    assert [m.count for m in minima] == [2 * m.count for m in reference.minima]
     assert [m.start for m in minima] == [m.start for m in reference.minima]
-    assert all(m.members == (m.start, m.start + 10) for m in minima)
+    assert [sorted(m.members) for m in minima] == [
+        sorted(list(m.members) + [k + 10 for k in m.members]) for m in reference.minima]
     assert [m.rank for m in minima] == list(range(1, len(minima) + 1))
     # a different value is a different minimum even for the same loop
     r0 = reference.results[0]
     worse = StartResult(99, r0.initial, dataclasses.replace(r0.result, value=2 * r0.value))
     assert len(cluster([r0, worse])) == 2
+
+
+def test_unfinished_runs_rank_after_finished_ones(reference):
+    """A run stopped by the iteration limit ranks last even with the lowest value (a distance
+    run that has not reached D0 yet can have less effort than any solution)."""
+    finished = [r for r in reference.results if r.result.status is Status.CONVERGED]
+    assert finished
+    r0 = finished[0]
+    low = min(r.value for r in reference.results)
+    cut = StartResult(77, r0.initial, dataclasses.replace(
+        r0.result, value=0.5 * low, status=Status.ITERATION_LIMIT,
+        stroke=r0.result.stroke.shifted(3).with_period(r0.result.stroke.period)))
+    minima = cluster([*reference.results, cut])
+    assert minima[-1].start == 77 and minima[-1].count == 1
+    assert minima[0].value > cut.value
 
 
 # ------------------------------------------------------------------------- command line
