@@ -41,6 +41,7 @@ from dataclasses import dataclass, field
 import numpy as np
 import osqp
 import scipy.sparse as sparse
+from scipy.optimize import nnls
 from threadpoolctl import threadpool_limits
 
 from geoflap import discrete
@@ -188,17 +189,23 @@ class _QP:
         self.A.sort_indices()
         last = self.A.shape[0] - 1
         self.row_slots = np.nonzero(self.A.indices == last)[0]  # one per column, in order
+        self.dense = self.A.toarray()  # every row, for the exact refinement
+        self.n_box = 2 * n
+        self.polish = False
         self._solvers: dict[str, osqp.OSQP] = {}
         self.fallbacks = 0  # QPs the fast settings did not solve (for the record)
 
-    #: ADMM settings, tried in order. Loose tolerance with polishing: the polished solution
-    #: solves the KKT system of the guessed active set exactly. ``fast``: no Ruiz
+    #: ADMM settings, tried in order. OSQP's job here is the active set: :func:`_refine`
+    #: then computes the step exactly, so a loose tolerance does. ``fast``: no Ruiz
     #: equilibration (on these QPs, whose Hessian spans ~12 decades, it makes ADMM 2.5x
-    #: slower) and a capped iteration count; ``robust``: OSQP's defaults at a tighter
-    #: tolerance, for the few QPs the first leaves unsolved.
+    #: slower), tolerance 1e-4 and a capped iteration count; ``robust``: OSQP's defaults at
+    #: a tight tolerance, for the few QPs the first leaves unsolved (and for every QP of the
+    #: distance objective). OSQP's own polishing
+    #: stays on (its active set guess is better than the raw ADMM iterate's) whenever some
+    #: constraint was active at the last QP; with none, it would only print a notice.
     SETTINGS = {
-        "fast": dict(scaling=0, rho=1.0, eps_abs=1e-5, eps_rel=1e-5, max_iter=4000),
-        "robust": dict(eps_abs=1e-7, eps_rel=1e-7, max_iter=40000),
+        "fast": dict(scaling=0, rho=1.0, eps_abs=1e-4, eps_rel=1e-4, max_iter=4000),
+        "robust": dict(eps_abs=1e-8, eps_rel=1e-8, max_iter=40000),
     }
 
     def _run(self, name: str, px, c, lower, upper):
@@ -207,25 +214,116 @@ class _QP:
             P = sparse.csc_matrix((px, self.pattern.indices, self.pattern.indptr),
                                   shape=self.pattern.shape)
             solver = self._solvers[name] = osqp.OSQP()
-            solver.setup(P, c, self.A, lower, upper, verbose=False, polishing=True,
+            solver.setup(P, c, self.A, lower, upper, verbose=False, polishing=self.polish,
                          warm_starting=True, adaptive_rho=True, **self.SETTINGS[name])
         else:
             solver.update(Px=px, q=c, l=lower, u=upper, Ax=self.A.data)
+            solver.update_settings(polishing=self.polish)
         return solver.solve(raise_error=False)  # failures become a Status
 
     def solve(self, H: np.ndarray, c: np.ndarray, lower: np.ndarray, upper: np.ndarray,
-              row: np.ndarray):
-        """Solve the QP; fall back to the robust settings when the fast ones fail or
-        return a step the model itself rates worse than no step (an inaccurate solve)."""
+              row: np.ndarray, refine: bool = True) -> _Step:
+        """Solve the QP: OSQP finds the active set, :func:`_refine` then solves for the
+        step on it exactly. The robust settings are used when the fast ones fail, or return
+        a step that cannot be refined and that the model rates worse than no step. Without
+        ``refine`` (the distance objective: its equality row moves with the trust region,
+        which a truncated Newton step cannot follow) the robust settings alone."""
         px = H[self.p_rows, self.p_cols]
         self.A.data[self.row_slots] = row
-        res = self._run("fast", px, c, lower, upper)
-        if res.info.status_val in (1, 2):
-            d = res.x
-            if -(0.5 * d @ (H @ d) + c @ d) > 0 or not np.any(d):
-                return res
-        self.fallbacks += 1
-        return self._run("robust", px, c, lower, upper)
+        self.dense[-1] = row
+        for name in ("fast", "robust") if refine else ("robust",):
+            res = self._run(name, px, c, lower, upper)
+            if res.info.status_val not in (1, 2):  # solved, solved inaccurate
+                step = _Step(res.x, res.y, str(res.info.status), False)
+            elif not refine:
+                step = _Step(res.x, res.y, str(res.info.status), True)
+            else:
+                step = _refine(H, c, self.dense, lower, upper, res.y, self.n_box)
+                if step is None:
+                    step = _Step(res.x, res.y, str(res.info.status), True)
+                    d = res.x
+                    if not -(0.5 * d @ (H @ d) + c @ d) > 0 and np.any(d):
+                        step = _Step(res.x, res.y, "inaccurate: no model decrease", False)
+            if step.ok:
+                break
+            self.fallbacks += 1
+        self.polish = bool(np.any(np.abs(step.y) > 0))
+        return step
+
+
+@dataclass(frozen=True)
+class _Step:
+    """A QP solution: step ``x``, multipliers ``y`` (OSQP's sign convention: ``H x + c + A^T
+    y = 0``), the solver's status text and whether it is usable."""
+
+    x: np.ndarray
+    y: np.ndarray
+    status: str
+    ok: bool
+
+
+def _refine(H: np.ndarray, c: np.ndarray, A: np.ndarray, lower: np.ndarray,
+            upper: np.ndarray, y: np.ndarray, n_box: int, rounds: int = 8) -> _Step | None:
+    """Newton's step on the active face OSQP found, truncated to the trust region; ``None``
+    if the face does not settle within ``rounds``.
+
+    The rows after the first ``n_box`` (the box) in the active set ``E`` are held at their
+    bounds ``b``: ``[[H, E^T], [E, 0]] [d; lam] = [-c; b]`` is solved densely; rows that
+    ``d`` violates join the set at the violated bound, rows whose multiplier has the wrong
+    sign (upper: ``< 0``, lower: ``> 0``; equalities keep any sign) leave it (a primal-dual
+    active-set iteration). The settled ``d`` is then scaled by ``t = min(1, rho/|d|_inf)``
+    into the box: ``t d`` keeps every other row (``0`` and ``d`` satisfy them) and, the
+    model being convex, decreases it monotonically in ``t``. So the step is exact along the
+    face where ADMM, at a tolerance it can reach quickly, does not resolve the small
+    gradient along the face the tail of the SCP consists of.
+    """
+    n = H.shape[0]
+    equality = lower == upper
+    ymax = max(float(np.abs(y).max()), 1e-300)
+    side = np.where(y > 1e-7 * ymax, 1, np.where(y < -1e-7 * ymax, -1, 0))
+    side[equality] = 1
+    side[:n_box] = 0
+    rows = slice(n_box, None)
+    for _ in range(rounds):
+        idx = np.nonzero(side)[0]
+        b = np.where(side[idx] > 0, upper[idx], lower[idx])
+        if not np.all(np.isfinite(b)):
+            return None
+        E = A[idx]
+        k = idx.size
+        K = np.zeros((n + k, n + k))
+        K[:n, :n] = H
+        K[:n, n:] = E.T
+        K[n:, :n] = E
+        try:
+            sol = np.linalg.solve(K, np.concatenate([-c, b]))
+        except np.linalg.LinAlgError:
+            return None
+        if not np.all(np.isfinite(sol)):
+            return None
+        d, lam = sol[:n], sol[n:]
+        Ad = A[rows] @ d
+        tol = 1e-9 * max(1.0, float(np.abs(d).max()))
+        over = np.zeros(A.shape[0], bool)
+        under = np.zeros(A.shape[0], bool)
+        over[rows], under[rows] = Ad > upper[rows] + tol, Ad < lower[rows] - tol
+        mtol = 1e-9 * max(1.0, float(np.abs(lam).max(initial=0.0)))
+        wrong = ~equality[idx] & (((side[idx] > 0) & (lam < -mtol))
+                                  | ((side[idx] < 0) & (lam > mtol)))
+        if not (over.any() or under.any() or wrong.any()):
+            radius = float(upper[:n_box].min())
+            t = min(1.0, radius / max(float(np.abs(d).max()), 1e-300))
+            if np.any(equality[idx]) and t < 1.0:
+                return None  # a truncated step would leave an equality row
+            y_new = np.zeros_like(y)
+            y_new[idx] = lam
+            text = "solved (Newton step on the active face" + (
+                ", truncated to the trust region)" if t < 1.0 else ")")
+            return _Step(t * d, y_new, text, True)
+        side[idx[wrong]] = 0
+        side[over] = 1
+        side[under] = -1
+    return None
 
 
 @dataclass
@@ -297,6 +395,23 @@ def _convexify(H: np.ndarray, normals: np.ndarray | None = None,
     return (vec * np.maximum(lam, tol)) @ vec.T
 
 
+def _first_order_residual(g: np.ndarray, normals: np.ndarray, free: np.ndarray | None,
+                          norm: float) -> float:
+    """``min |g + N^T lam + mu f|_inf / norm`` over ``lam >= 0`` (``N`` the normals of the
+    constraints active at the iterate, ``f`` an equality's gradient with free ``mu``): the
+    first-order (KKT) residual of the discrete problem, relative to ``norm`` (the size of the
+    cost's gradient term)."""
+    cols = [normals.T]
+    if free is not None:
+        cols += [free[:, None], -free[:, None]]
+    B = np.hstack(cols)
+    r = g
+    if B.shape[1]:
+        lam, _ = nnls(B, -g)
+        r = g + B @ lam
+    return float(np.max(np.abs(r)) / max(norm, 1e-300))
+
+
 def _merit(problem: Problem, ev: _Eval, sign: float, sigma: float) -> float:
     if problem.objective == "distance":
         return ev.C + sigma * abs(ev.D - problem.distance)
@@ -321,6 +436,7 @@ def _optimize_stroke(
     nodes: int | None = None,
     max_iter: int = 200,
     tol: float = 1e-9,
+    kkt_tol: float = 1e-6,
     trust_radius: float = 0.2,
     min_size: float = 1e-3,
 ) -> OptimizeResult:
@@ -328,7 +444,8 @@ def _optimize_stroke(
 
     ``nodes``: number of time nodes (default: the initial stroke's samples, resampled).
     Stops with :class:`Status` ``CONVERGED`` when the predicted decrease falls below ``tol``
-    (relative), ``DEGENERATE`` when the loop's size falls below ``min_size`` rad (it is
+    (relative) and the first-order residual below ``kkt_tol``, ``DEGENERATE`` when the
+    loop's size falls below ``min_size`` rad (it is
     shrinking to a point), ``TRUST_REGION_COLLAPSED``, ``ITERATION_LIMIT`` or
     ``SOLVER_FAILURE`` (with OSQP's status text).
     """
@@ -370,7 +487,7 @@ def _optimize_stroke(
         box = np.full(2 * n, rho)
         poly_up = (h[None, :] - q @ G.T).ravel()
         if problem.objective == "distance":
-            c = ev.grad_C
+            c = c_cost = ev.grad_C
             # Lagrangian Hessian of C + y D (y: the displacement row's multiplier)
             H = ev.H if ev.hess_D is None else ev.H + y_D * ev.hess_D
             # no tangent shift: with the equality row it changes the predicted decrease of
@@ -385,6 +502,7 @@ def _optimize_stroke(
             pref = problem.prefactor()
             # Dinkelbach linearisation of C/(sD)^p, expressed in units of the ratio
             c = pref * (ev.grad_C - ev.C * p / sd * sign * ev.grad_D) / sd**p
+            c_cost = pref * ev.grad_C / sd**p  # the cost's term of c, the residual's scale
             # exact Hessian of f = pref u / v, v = (sD)^p (then projected onto the PSD cone):
             # grad^2 f = pref [H_u/v - (g_u g_v^T + g_v g_u^T)/v^2 + 2u g_v g_v^T/v^3
             #                  - u H_v / v^2]
@@ -401,9 +519,10 @@ def _optimize_stroke(
             lo_row, up_row = -0.5 * sd, np.inf
         lower = np.concatenate([-box, np.full(poly_up.size, -np.inf), [lo_row]])
         upper = np.concatenate([box, poly_up, [up_row]])
-        res = qp.solve(H / scale, c / scale, lower, upper, row)
-        qp_status = str(res.info.status)
-        if res.info.status_val not in (1, 2):  # solved, solved inaccurate
+        res = qp.solve(H / scale, c / scale, lower, upper, row,
+                       refine=problem.objective != "distance")
+        qp_status = res.status
+        if not res.ok:
             failures += 1
             if failures > 8:
                 status = Status.SOLVER_FAILURE
@@ -453,14 +572,14 @@ def _optimize_stroke(
                     predicted, ratio = pred_t, (merit - merit_t) / pred_t
                     step, rho = t * step, t * step
                     break
-        # first-order (KKT) residual of the discrete problem at q: c + A^T y over the polygon
-        # and displacement rows only (box multipliers vanish at a true stationary point)
         y = res.y
         # constraints active at this QP's solution: their normals convexify the next model
         active = y[2 * n:-1] > 1e-12
         normals = poly_rows[active]
-        kkt = c / scale + qp.A[2 * n:].T @ y[2 * n:]
-        residual = float(np.max(np.abs(kkt)) / max(np.max(np.abs(c / scale)), 1e-300))
+        # first-order (KKT) residual of the discrete problem at q, from its own multipliers
+        residual = _first_order_residual(
+            c, poly_rows[poly_up <= 1e-9], ev.grad_D if problem.objective == "distance" else None,
+            float(np.max(np.abs(c_cost))))
         if ratio > 0.1:
             q, ev, merit = q_new, ev_new, merit_new
             history.append(merit)
@@ -476,7 +595,10 @@ def _optimize_stroke(
             break
         if problem.objective == "distance" and ratio <= 0.1:
             y_D = float(y[-1]) * scale  # the multiplier estimate improves even on rejection
-        if predicted <= tol * abs(merit) and ratio > -np.inf:
+        # a small predicted decrease alone is not enough on a flat face: the first-order
+        # residual must be small too (or the decrease at rounding level)
+        if (residual <= kkt_tol and (predicted <= tol * abs(merit) or rho < 1e-12)) or (
+                0 < predicted <= 1e-14 * abs(merit)):
             status = Status.CONVERGED
             break
         if rho < 1e-12:

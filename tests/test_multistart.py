@@ -102,8 +102,10 @@ def test_scan_is_deterministic(problem, reference):
     assert reference.best.value == min(r.value for r in reference.results)
     assert all(r.result is not None and not r.loaded for r in reference.results)
     assert sum(m.count for m in reference.minima) == 4
-    values = [m.value for m in reference.minima]
-    assert values == sorted(values)
+    # ranked by value, finished runs (converged or degenerate) before unfinished ones
+    key = [(m.result.status not in (Status.CONVERGED, Status.DEGENERATE), m.value)
+           for m in reference.minima]
+    assert key == sorted(key)
 
 
 def test_resume_recomputes_only_missing_starts(problem, reference, tmp_path):
@@ -237,7 +239,10 @@ def test_unfinished_runs_rank_after_finished_ones(reference):
         r0.result, value=0.5 * low, status=Status.ITERATION_LIMIT,
         stroke=r0.result.stroke.shifted(3).with_period(r0.result.stroke.period)))
     minima = cluster([*reference.results, cut])
-    assert minima[-1].start == 77 and minima[-1].count == 1
+    finished = [m.result.status in (Status.CONVERGED, Status.DEGENERATE) for m in minima]
+    where = [m.start for m in minima].index(77)
+    assert minima[where].count == 1 and not finished[where]
+    assert all(finished[:finished.count(True)])  # finished minima first
     assert minima[0].value > cut.value
 
 

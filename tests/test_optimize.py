@@ -11,6 +11,7 @@ from geoflap.admissible import box, diamond
 from geoflap.efficiency import evaluate
 from geoflap.frontier import trace_frontier
 from geoflap.models import Frame, Model
+from geoflap.multistart import loop_distance
 from geoflap.optimize import Problem, Status, optimize_stroke
 from geoflap.smallstroke import infimum, optimal_small_stroke, small_stroke_limit
 from geoflap.stroke import Stroke
@@ -207,6 +208,12 @@ def test_speed_objective_loop_does_not_depend_on_the_speed(cost, power):
     start = Stroke.ellipse([0.4, 0.3], [0.6, 0.4], n=16)
     a = optimize_stroke(Problem(objective="speed", cost=cost, speed=1.0), start, max_iter=40)
     b = optimize_stroke(Problem(objective="speed", cost=cost, speed=2.5), start, max_iter=40)
-    np.testing.assert_allclose(b.stroke.samples, a.stroke.samples, atol=1e-9)
-    assert b.value == pytest.approx(2.5**power * a.value, rel=1e-9)
-    assert b.stroke.period == pytest.approx(a.stroke.period / 2.5, rel=1e-12)  # T = D/U
+    assert a.status is b.status is Status.CONVERGED
+    # the same loop (up to where its samples start), to the accuracy the two runs converged
+    # to (a first-order residual below 1e-6; the iterates differ only by rounding)
+    assert loop_distance(b.stroke.samples, a.stroke.samples) < 1e-6
+    # the discrete objective is stationary there (second order in the loops' difference)
+    assert b.discrete_value == pytest.approx(2.5**power * a.discrete_value, rel=1e-10)
+    assert b.value == pytest.approx(2.5**power * a.value, rel=1e-6)
+    assert b.stroke.period == pytest.approx(abs(b.D) / 2.5, rel=1e-12)  # T = D/U
+    assert b.stroke.period == pytest.approx(a.stroke.period / 2.5, rel=1e-6)
