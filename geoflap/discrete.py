@@ -174,6 +174,13 @@ def _assemble(h_mm: np.ndarray, h_md: np.ndarray, h_dd: np.ndarray) -> np.ndarra
     for e, se in enumerate((-1.0, 1.0)):
         for f, sf in enumerate((-1.0, 1.0)):
             blk[:, e, f] = 0.25 * h_mm + 0.5 * sf * h_md + 0.5 * se * h_dm + se * sf * h_dd
+    return _scatter(blk)
+
+
+def _scatter(blk: np.ndarray) -> np.ndarray:
+    """Per-step 4x4 Hessian blocks ``(N, end row, end col, 2, 2)`` over the step's two ends
+    ``(q_k, q_{k+1})``, summed into the dense (2N, 2N) matrix over the nodes."""
+    n = blk.shape[0]
     node = np.stack([np.arange(n), (np.arange(n) + 1) % n], axis=1)  # (step, end)
     rows = (2 * node[:, :, None] + np.arange(2)).reshape(n, 4)  # (step, 4)
     hess = np.zeros((2 * n, 2 * n))
@@ -208,14 +215,10 @@ def displacement(
     dd = -0.25 * np.einsum("kjli,ki->kjl", red.ddA[:, :, :, row, :], delta)
     sym = 0.5 * (dA + np.swapaxes(dA, 1, 2))  # (1/2)(d_j A_l + d_l A_j)
     skew = 0.5 * (dA - np.swapaxes(dA, 1, 2))  # (1/2)(d_j A_l - d_l A_j)
-    blocks = {(0, 0): dd + sym, (0, 1): dd - skew, (1, 0): dd + skew, (1, 1): dd - sym}
-    hess = np.zeros((2 * n, 2 * n))
-    for k in range(n):
-        idx = (2 * k, 2 * ((k + 1) % n))
-        for (ea, eb), blk in blocks.items():
-            i, j = idx[ea], idx[eb]
-            hess[i:i + 2, j:j + 2] += blk[k]
-    return D, grad.ravel(), hess
+    blk = np.empty((n, 2, 2, 2, 2))  # (step, end row, end col, 2, 2)
+    blk[:, 0, 0], blk[:, 0, 1], blk[:, 1, 0], blk[:, 1, 1] = (dd + sym, dd - skew, dd + skew,
+                                                              dd - sym)
+    return D, grad.ravel(), _scatter(blk)
 
 
 def _holonomy_displacement(A, dA, delta, rows, row):

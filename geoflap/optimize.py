@@ -192,6 +192,8 @@ class _QP:
         self.dense = self.A.toarray()  # every row, for the exact refinement
         self.n_box = 2 * n
         self.polish = False
+        self.last: np.ndarray | None = None  # multipliers of the last QP (its active set)
+        self.reused = 0  # QPs solved on the last active set, without OSQP
         self._solvers: dict[str, osqp.OSQP] = {}
         self.fallbacks = 0  # QPs the fast settings did not solve (for the record)
 
@@ -228,9 +230,16 @@ class _QP:
         a step that cannot be refined and that the model rates worse than no step. Without
         ``refine`` (the distance objective: its equality row moves with the trust region,
         which a truncated Newton step cannot follow) the robust settings alone."""
+        self.dense[-1] = row
+        if refine and self.last is not None:
+            # the active set rarely changes between iterations: try the last one first
+            step = _refine(H, c, self.dense, lower, upper, self.last, self.n_box, rounds=2)
+            if step is not None:
+                self.reused += 1
+                self.last = step.y
+                return step
         px = H[self.p_rows, self.p_cols]
         self.A.data[self.row_slots] = row
-        self.dense[-1] = row
         for name in ("fast", "robust") if refine else ("robust",):
             res = self._run(name, px, c, lower, upper)
             if res.info.status_val not in (1, 2):  # solved, solved inaccurate
@@ -248,6 +257,7 @@ class _QP:
                 break
             self.fallbacks += 1
         self.polish = bool(np.any(np.abs(step.y) > 0))
+        self.last = step.y if step.ok else None
         return step
 
 
@@ -412,6 +422,17 @@ def _first_order_residual(g: np.ndarray, normals: np.ndarray, free: np.ndarray |
     return float(np.max(np.abs(r)) / max(norm, 1e-300))
 
 
+def _gain(problem: Problem, merit: float, new: float) -> float:
+    """The decrease of the merit that the model's prediction is compared with: ``merit -
+    new`` for the distance objective, ``merit log(merit/new)`` (the decrease of ``log f`` in
+    the units of ``f``) for the ratios."""
+    if problem.objective == "distance":
+        return merit - new
+    if not (np.isfinite(new) and new > 0):
+        return -np.inf
+    return merit * float(np.log(merit / new))
+
+
 def _merit(problem: Problem, ev: _Eval, sign: float, sigma: float) -> float:
     if problem.objective == "distance":
         return ev.C + sigma * abs(ev.D - problem.distance)
@@ -514,7 +535,11 @@ def _optimize_stroke(
             cross = np.outer(ev.grad_C, g_v)
             H = (ev.H / v - (cross + cross.T) / v**2 + 2 * ev.C * np.outer(g_v, g_v) / v**3
                  - ev.C * H_v / v**2)
-            H = _convexify(pref * H, normals)
+            # the model of log f (same minimisers, same local Newton steps, but a far better
+            # model over the orders of magnitude f falls through while the stroke grows: f
+            # scales like a power of its size), kept in the units of f
+            g = c / merit
+            H = merit * _convexify(pref * H / merit - np.outer(g, g), normals)
             row = sign * ev.grad_D
             lo_row, up_row = -0.5 * sd, np.inf
         lower = np.concatenate([-box, np.full(poly_up.size, -np.inf), [lo_row]])
@@ -555,7 +580,7 @@ def _optimize_stroke(
                 merit_soc = _merit(problem, ev_soc, sign, sigma)
                 if merit_soc < merit_new:
                     q_new, ev_new, merit_new = q_soc, ev_soc, merit_soc
-        actual = merit - merit_new
+        actual = _gain(problem, merit, merit_new)
         ratio = actual / predicted if predicted > 0 else -np.inf
         step = float(np.max(np.abs(d)))
         if ratio <= 0.1 and problem.objective != "distance" and predicted > 0:
@@ -567,9 +592,9 @@ def _optimize_stroke(
                 q_t = poly.project(q + t * d.reshape(n, 2))
                 ev_t = _evaluate(problem, q_t)
                 merit_t = _merit(problem, ev_t, sign, sigma)
-                if pred_t > 0 and (merit - merit_t) / pred_t > 0.1:
+                if pred_t > 0 and _gain(problem, merit, merit_t) / pred_t > 0.1:
                     q_new, ev_new, merit_new = q_t, ev_t, merit_t
-                    predicted, ratio = pred_t, (merit - merit_t) / pred_t
+                    predicted, ratio = pred_t, _gain(problem, merit, merit_t) / pred_t
                     step, rho = t * step, t * step
                     break
         y = res.y
