@@ -1,6 +1,6 @@
 """Benchmark: geoflap's SCP against SLSQP and IPOPT on the same discretised speed problem.
 
-    python experiments/bench_optimizer.py [--nodes 32] [--starts 4] [--repeat 3] [--no-profile]
+    python experiments/bench_optimizer.py [--nodes 48] [--starts 4] [--repeat 3] [--no-profile]
 
 Needs the ``bench`` extra (``casadi``). The problem, identical for all solvers: decision ``q``
 (N nodes, period 1), objective ``f(q) = W_1(q) / D(q)^4`` (the speed objective
@@ -232,7 +232,8 @@ def gmean(a) -> float:
 
 def main() -> None:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    p.add_argument("--nodes", type=int, default=32)
+    p.add_argument("--nodes", type=int, default=48,
+                   help="time nodes (the default of geoflap optimize; the torque cost needs 48)")
     p.add_argument("--starts", type=int, default=4)
     p.add_argument("--repeat", type=int, default=3, help="timed runs per solver (best kept)")
     p.add_argument("--no-profile", action="store_true", help="never profile the SCP")

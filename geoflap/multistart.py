@@ -289,21 +289,24 @@ _FINISHED = (Status.CONVERGED, Status.DEGENERATE)
 
 
 def cluster(results: Sequence[StartResult], value_rtol: float = 1e-3,
-            shape_tol: float = 0.05) -> tuple[Minimum, ...]:
+            shape_tol: float = 0.05, finished_first: bool = False) -> tuple[Minimum, ...]:
     """Cluster finished results (finite value) into ranked local minima.
 
     In order of value (ties by start index) each result joins the first cluster whose best
     member has a value within ``value_rtol`` relative and a loop within ``shape_tol`` rad
-    (:func:`loop_distance`), or starts a new one. Finished runs (converged, or degenerate:
-    shrinking to a point) rank before unfinished ones (iteration limit, collapsed trust
-    region, solver failure), whatever their values: an unfinished distance run can have a
-    lower effort only because it has not reached ``D0`` yet.
+    (:func:`loop_distance`), or starts a new one. With ``finished_first`` (the distance
+    objective, where :func:`scan` sets it) finished runs (converged, or degenerate) rank
+    before unfinished ones (iteration limit, collapsed trust region, solver failure),
+    whatever their values: an unfinished distance run can have a lower effort only because
+    it has not reached ``D0`` yet. For the ratio objectives every run's value is that of an
+    admissible stroke, so the value alone ranks (the status is reported with it).
     """
     if not value_rtol >= 0 or not shape_tol >= 0:
         raise ValueError(f"value_rtol and shape_tol must be >= 0, got {value_rtol!r} and "
                          f"{shape_tol!r}")
     done = [r for r in results if r.result is not None and math.isfinite(r.value)]
-    done.sort(key=lambda r: (r.result.status not in _FINISHED, r.value, r.index))
+    done.sort(key=lambda r: (finished_first and r.result.status not in _FINISHED, r.value,
+                             r.index))
     groups: list[list[StartResult]] = []
     for r in done:
         for g in groups:
@@ -526,7 +529,8 @@ def scan(
     finally:
         bar.close()
     results = tuple(done[k] for k in range(starts))
-    minima = cluster(results, value_rtol, shape_tol)
+    minima = cluster(results, value_rtol, shape_tol,
+                     finished_first=problem.objective == "distance")
     return ScanResult(problem=problem, nodes=nodes, seed=seed, max_iter=max_iter,
                       results=results, minima=minima,
                       best=minima[0].result if minima else None,

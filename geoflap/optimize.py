@@ -34,7 +34,11 @@ configured one for the QPs the fast settings leave unsolved (:class:`_QP`).
 
 from __future__ import annotations
 
+import contextlib
 import enum
+import io
+import sys
+import threading
 import time
 from dataclasses import dataclass, field
 
@@ -201,8 +205,7 @@ class _QP:
     #: then computes the step exactly, so a loose tolerance does. ``fast``: no Ruiz
     #: equilibration (on these QPs, whose Hessian spans ~12 decades, it makes ADMM 2.5x
     #: slower), tolerance 1e-4 and a capped iteration count; ``robust``: OSQP's defaults at
-    #: a tight tolerance, for the few QPs the first leaves unsolved (and for every QP of the
-    #: distance objective). OSQP's own polishing
+    #: a tight tolerance, for the few QPs the first leaves unsolved. OSQP's own polishing
     #: stays on (its active set guess is better than the raw ADMM iterate's) whenever some
     #: constraint was active at the last QP; with none, it would only print a notice.
     SETTINGS = {
@@ -224,30 +227,29 @@ class _QP:
         return solver.solve(raise_error=False)  # failures become a Status
 
     def solve(self, H: np.ndarray, c: np.ndarray, lower: np.ndarray, upper: np.ndarray,
-              row: np.ndarray, refine: bool = True) -> _Step:
+              row: np.ndarray, truncate: bool = True) -> _Step:
         """Solve the QP: OSQP finds the active set, :func:`_refine` then solves for the
         step on it exactly. The robust settings are used when the fast ones fail, or return
-        a step that cannot be refined and that the model rates worse than no step. Without
-        ``refine`` (the distance objective: its equality row moves with the trust region,
-        which a truncated Newton step cannot follow) the robust settings alone."""
+        a step that cannot be refined and that the model rates worse than no step.
+        ``truncate``: see :func:`_refine` (False for the distance objective's equality)."""
         self.dense[-1] = row
-        if refine and self.last is not None:
+        if self.last is not None:
             # the active set rarely changes between iterations: try the last one first
-            step = _refine(H, c, self.dense, lower, upper, self.last, self.n_box, rounds=2)
+            step = _refine(H, c, self.dense, lower, upper, self.last, self.n_box, rounds=2,
+                           truncate=truncate)
             if step is not None:
                 self.reused += 1
                 self.last = step.y
                 return step
         px = H[self.p_rows, self.p_cols]
         self.A.data[self.row_slots] = row
-        for name in ("fast", "robust") if refine else ("robust",):
+        for name in ("fast", "robust"):
             res = self._run(name, px, c, lower, upper)
             if res.info.status_val not in (1, 2):  # solved, solved inaccurate
                 step = _Step(res.x, res.y, str(res.info.status), False)
-            elif not refine:
-                step = _Step(res.x, res.y, str(res.info.status), True)
             else:
-                step = _refine(H, c, self.dense, lower, upper, res.y, self.n_box)
+                step = _refine(H, c, self.dense, lower, upper, res.y, self.n_box,
+                               truncate=truncate)
                 if step is None:
                     step = _Step(res.x, res.y, str(res.info.status), True)
                     d = res.x
@@ -273,7 +275,8 @@ class _Step:
 
 
 def _refine(H: np.ndarray, c: np.ndarray, A: np.ndarray, lower: np.ndarray,
-            upper: np.ndarray, y: np.ndarray, n_box: int, rounds: int = 8) -> _Step | None:
+            upper: np.ndarray, y: np.ndarray, n_box: int, rounds: int = 8,
+            truncate: bool = True) -> _Step | None:
     """Newton's step on the active face OSQP found, truncated to the trust region; ``None``
     if the face does not settle within ``rounds``.
 
@@ -281,9 +284,11 @@ def _refine(H: np.ndarray, c: np.ndarray, A: np.ndarray, lower: np.ndarray,
     bounds ``b``: ``[[H, E^T], [E, 0]] [d; lam] = [-c; b]`` is solved densely; rows that
     ``d`` violates join the set at the violated bound, rows whose multiplier has the wrong
     sign (upper: ``< 0``, lower: ``> 0``; equalities keep any sign) leave it (a primal-dual
-    active-set iteration). The settled ``d`` is then scaled by ``t = min(1, rho/|d|_inf)``
-    into the box: ``t d`` keeps every other row (``0`` and ``d`` satisfy them) and, the
-    model being convex, decreases it monotonically in ``t``. So the step is exact along the
+    active-set iteration). Without ``truncate`` (an equality row, which a scaled step would
+    leave) the box rows take part in that iteration like the others; with it, the settled
+    ``d`` is scaled by ``t = min(1, rho/|d|_inf)`` into the box instead: ``t d`` keeps every
+    other row (``0`` and ``d`` satisfy them) and, the model being convex, decreases it
+    monotonically in ``t``. So the step is exact along the
     face where ADMM, at a tolerance it can reach quickly, does not resolve the small
     gradient along the face the tail of the SCP consists of.
     """
@@ -292,8 +297,9 @@ def _refine(H: np.ndarray, c: np.ndarray, A: np.ndarray, lower: np.ndarray,
     ymax = max(float(np.abs(y).max()), 1e-300)
     side = np.where(y > 1e-7 * ymax, 1, np.where(y < -1e-7 * ymax, -1, 0))
     side[equality] = 1
-    side[:n_box] = 0
-    rows = slice(n_box, None)
+    if truncate:
+        side[:n_box] = 0
+    rows = slice(n_box if truncate else 0, None)
     for _ in range(rounds):
         idx = np.nonzero(side)[0]
         b = np.where(side[idx] > 0, upper[idx], lower[idx])
@@ -323,8 +329,8 @@ def _refine(H: np.ndarray, c: np.ndarray, A: np.ndarray, lower: np.ndarray,
         if not (over.any() or under.any() or wrong.any()):
             radius = float(upper[:n_box].min())
             t = min(1.0, radius / max(float(np.abs(d).max()), 1e-300))
-            if np.any(equality[idx]) and t < 1.0:
-                return None  # a truncated step would leave an equality row
+            if not truncate:
+                t = 1.0
             y_new = np.zeros_like(y)
             y_new[idx] = lam
             text = "solved (Newton step on the active face" + (
@@ -445,10 +451,41 @@ def optimize_stroke(*args, **kwargs) -> OptimizeResult:
     """Optimise a stroke by SCP (see :func:`_optimize_stroke` for the arguments).
 
     BLAS runs single-threaded inside: the matrices are small (2N x 2N), where thread start-up
-    costs ten times the work.
+    costs ten times the work. OSQP prints some failures (of its polishing, which the SCP
+    does not rely on) to ``sys.stdout`` whatever its ``verbose`` setting; that would corrupt
+    ``--json`` output, so ``sys.stdout`` is muted meanwhile.
     """
-    with threadpool_limits(limits=1, user_api="blas"):
+    with threadpool_limits(limits=1, user_api="blas"), _muted_stdout():
         return _optimize_stroke(*args, **kwargs)
+
+
+_MUTE_LOCK = threading.Lock()
+_MUTE: dict = {"depth": 0, "saved": None}
+
+
+class _Sink(io.TextIOBase):
+    """A text stream that drops everything written to it."""
+
+    def write(self, text: str) -> int:
+        return len(text)
+
+
+@contextlib.contextmanager
+def _muted_stdout():
+    """Point ``sys.stdout`` at a sink (reentrant and thread-safe: the first caller in swaps
+    it, the last one out restores it)."""
+    with _MUTE_LOCK:
+        if _MUTE["depth"] == 0:
+            _MUTE["saved"] = sys.stdout
+            sys.stdout = _Sink()
+        _MUTE["depth"] += 1
+    try:
+        yield
+    finally:
+        with _MUTE_LOCK:
+            _MUTE["depth"] -= 1
+            if _MUTE["depth"] == 0:
+                sys.stdout = _MUTE["saved"]
 
 
 def _optimize_stroke(
@@ -493,6 +530,7 @@ def _optimize_stroke(
                          "zero-area loop cannot be optimised; give it some enclosed area")
     sign = 1.0 if (problem.objective != "distance" and ev.D > 0) or (
         problem.objective == "distance" and problem.distance > 0) else -1.0
+    pull = 0.5  # fraction of the trust region's reach in D the distance step aims for
     sigma = 0.0  # l1 penalty weight of the distance merit; kept above 1.5 |y_D|
     qp = _QP(n, G)
     rho = float(trust_radius)
@@ -516,7 +554,7 @@ def _optimize_stroke(
             H = _convexify(H, normals, shift=False)
             row = ev.grad_D
             # move towards D0 only as far as the trust region can reach (composite step)
-            reach = 0.5 * rho * float(np.sum(np.abs(ev.grad_D)))
+            reach = pull * rho * float(np.sum(np.abs(ev.grad_D)))
             lo_row = up_row = float(np.clip(problem.distance - ev.D, -reach, reach))
         else:
             p, sd = problem.power, sign * ev.D
@@ -545,16 +583,21 @@ def _optimize_stroke(
         lower = np.concatenate([-box, np.full(poly_up.size, -np.inf), [lo_row]])
         upper = np.concatenate([box, poly_up, [up_row]])
         res = qp.solve(H / scale, c / scale, lower, upper, row,
-                       refine=problem.objective != "distance")
+                       truncate=problem.objective != "distance")
         qp_status = res.status
         if not res.ok:
             failures += 1
             if failures > 8:
                 status = Status.SOLVER_FAILURE
                 break
-            rho *= 0.25  # a smaller trust region is an easier, better-scaled QP
+            if problem.objective == "distance" and "infeasible" in res.status:
+                # nodes on the polygon cannot all move along grad D: aim for less of D0 - D
+                pull *= 0.25
+            else:
+                rho *= 0.25  # a smaller trust region is an easier, better-scaled QP
             continue
         failures = 0
+        pull = min(2.0 * pull, 0.5)
         d = res.x
         if problem.objective == "distance":
             sigma = max(sigma, 1.5 * abs(float(res.y[-1])) * scale)

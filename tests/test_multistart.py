@@ -102,10 +102,8 @@ def test_scan_is_deterministic(problem, reference):
     assert reference.best.value == min(r.value for r in reference.results)
     assert all(r.result is not None and not r.loaded for r in reference.results)
     assert sum(m.count for m in reference.minima) == 4
-    # ranked by value, finished runs (converged or degenerate) before unfinished ones
-    key = [(m.result.status not in (Status.CONVERGED, Status.DEGENERATE), m.value)
-           for m in reference.minima]
-    assert key == sorted(key)
+    values = [m.value for m in reference.minima]
+    assert values == sorted(values)
 
 
 def test_resume_recomputes_only_missing_starts(problem, reference, tmp_path):
@@ -229,8 +227,9 @@ def test_cluster_merges_shifted_copies_and_ranks(reference):
 
 
 def test_unfinished_runs_rank_after_finished_ones(reference):
-    """A run stopped by the iteration limit ranks last even with the lowest value (a distance
-    run that has not reached D0 yet can have less effort than any solution)."""
+    """With ``finished_first`` (distance objective) a run stopped by the iteration limit
+    ranks after the finished ones even with the lowest value (a distance run that has not
+    reached D0 yet can have less effort than any solution)."""
     finished = [r for r in reference.results if r.result.status is Status.CONVERGED]
     assert finished
     r0 = finished[0]
@@ -238,7 +237,8 @@ def test_unfinished_runs_rank_after_finished_ones(reference):
     cut = StartResult(77, r0.initial, dataclasses.replace(
         r0.result, value=0.5 * low, status=Status.ITERATION_LIMIT,
         stroke=r0.result.stroke.shifted(3).with_period(r0.result.stroke.period)))
-    minima = cluster([*reference.results, cut])
+    assert cluster([*reference.results, cut])[0].start == 77  # ratio objectives: by value
+    minima = cluster([*reference.results, cut], finished_first=True)
     finished = [m.result.status in (Status.CONVERGED, Status.DEGENERATE) for m in minima]
     where = [m.start for m in minima].index(77)
     assert minima[where].count == 1 and not finished[where]

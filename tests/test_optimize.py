@@ -217,3 +217,24 @@ def test_speed_objective_loop_does_not_depend_on_the_speed(cost, power):
     assert b.value == pytest.approx(2.5**power * a.value, rel=1e-6)
     assert b.stroke.period == pytest.approx(abs(b.D) / 2.5, rel=1e-12)  # T = D/U
     assert b.stroke.period == pytest.approx(a.stroke.period / 2.5, rel=1e-6)
+
+
+def test_osqp_messages_do_not_reach_standard_output(capsys):
+    """OSQP prints polishing failures to ``sys.stdout`` whatever its verbosity (this start,
+    shrinking to a corner on the paper's objective, triggers them); the SCP mutes them so
+    that ``--json`` output stays one JSON object."""
+    from threadpoolctl import threadpool_limits
+
+    from geoflap.multistart import initial_strokes
+    from geoflap.optimize import _optimize_stroke
+
+    problem = Problem(objective="paper")
+    start = initial_strokes(problem, 4, seed=0, nodes=48)[2]
+    with threadpool_limits(limits=1, user_api="blas"):
+        _optimize_stroke(problem, start, nodes=48)  # unmuted
+    assert "polishing" in capsys.readouterr().out.lower()
+    r = optimize_stroke(problem, start, nodes=48)
+    assert capsys.readouterr().out == ""
+    assert r.status is Status.DEGENERATE
+    print("still connected")  # restored afterwards
+    assert capsys.readouterr().out == "still connected\n"
