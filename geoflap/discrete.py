@@ -194,8 +194,9 @@ def displacement(
 ) -> tuple[float, np.ndarray] | tuple[float, np.ndarray, np.ndarray | None]:
     """Discrete ``D`` along the model's forward direction and its exact gradient (2N,).
 
-    With ``hessian=True`` also the exact Hessian (2N, 2N) for abelian frames (``None`` for
-    SE(2) frames, whose optimiser model then omits the curvature of ``D``).
+    With ``hessian=True`` also the Hessian (2N, 2N): exact for abelian frames; for SE(2)
+    frames, where ``g_N`` couples every node with every other, by central differences of
+    the exact gradient (``4N`` gradient evaluations, relative error about ``1e-9``).
     """
     m = get_model(model)
     fr, row = m.forward_frame()
@@ -203,7 +204,9 @@ def displacement(
     red = reduce(m, mid, params, fr, order=2 if hessian else 1)
     if not fr.abelian:
         D, grad = _holonomy_displacement(red.A, red.dA, delta, fr.rows, row)
-        return (D, grad, None) if hessian else (D, grad)
+        if not hessian:
+            return D, grad
+        return D, grad, _holonomy_hessian(m, fr, q, params, row)
     A, dA = red.A[:, row, :], red.dA[:, :, row, :]  # (N, 2), (N, 2(j), 2(i))
     D = -float(np.einsum("ki,ki->", A, delta))
     half = 0.5 * np.einsum("kji,ki->kj", dA, delta)
@@ -219,6 +222,23 @@ def displacement(
     blk[:, 0, 0], blk[:, 0, 1], blk[:, 1, 0], blk[:, 1, 1] = (dd + sym, dd - skew, dd + skew,
                                                               dd - sym)
     return D, grad.ravel(), _scatter(blk)
+
+
+def _holonomy_hessian(m: Model, fr, q: np.ndarray, params: LinkParams, row: int) -> np.ndarray:
+    """Central differences of the exact holonomy gradient, one column per coordinate."""
+    x = q.ravel()
+    eps = 1e-6 * max(1.0, float(np.abs(x).max()))
+    hess = np.empty((x.size, x.size))
+    for j in range(x.size):
+        cols = []
+        for sgn in (1.0, -1.0):
+            xp = x.copy()
+            xp[j] += sgn * eps
+            delta, mid = _steps(xp.reshape(q.shape))
+            red = reduce(m, mid, params, fr, order=1)
+            cols.append(_holonomy_displacement(red.A, red.dA, delta, fr.rows, row)[1])
+        hess[:, j] = (cols[0] - cols[1]) / (2 * eps)
+    return 0.5 * (hess + hess.T)
 
 
 def _holonomy_displacement(A, dA, delta, rows, row):

@@ -87,3 +87,18 @@ def test_exact_cost_hessian_matches_differences_of_the_gradient(model, cost):
 def test_cost_hessian_rejects_an_unknown_cost():
     with pytest.raises(ValueError, match="cost must be 'torque' or 'energy', got 'work'"):
         discrete.cost_hessian("flapper4", Q, 1.0, cost="work")
+
+
+def test_holonomy_hessian_matches_second_differences_of_D():
+    """SE(2) frames: the Hessian of the holonomy D (central differences of its exact gradient)
+    against second differences of D itself along random directions."""
+    D, _, hess = discrete.displacement("chain3", Q, hessian=True)
+    np.testing.assert_allclose(hess, hess.T, atol=0)
+    rng = np.random.default_rng(5)
+    eps = 1e-4
+    for _ in range(4):
+        u = rng.normal(size=Q.shape)
+        u /= np.linalg.norm(u)
+        second = (discrete.displacement("chain3", Q + eps * u)[0] - 2 * D
+                  + discrete.displacement("chain3", Q - eps * u)[0]) / eps**2
+        assert u.ravel() @ hess @ u.ravel() == pytest.approx(second, rel=1e-4, abs=1e-7)

@@ -238,3 +238,23 @@ def test_osqp_messages_do_not_reach_standard_output(capsys):
     assert r.status is Status.DEGENERATE
     print("still connected")  # restored afterwards
     assert capsys.readouterr().out == "still connected\n"
+
+
+@pytest.mark.parametrize("objective", ["speed", "distance"])
+def test_se2_frame_model_converges(objective):
+    """chain3 (SE(2) holonomy for D, its Hessian by differences of the exact gradient): the
+    SCP converges to a first-order point inside a box."""
+    p = Problem(model="chain3", objective=objective, cost="energy",
+                distance=0.05 if objective == "distance" else None,
+                polygon=box([-1.5, -1.5], [1.5, 1.5]))
+    r = optimize_stroke(p, Stroke.ellipse([0.2, -0.1], [0.5, 0.4], n=16))
+    assert r.status is Status.CONVERGED
+    assert r.residual < 1e-6
+    assert np.all(p.polygon.violation(r.stroke.samples) <= 1e-12)
+    if objective == "distance":
+        from geoflap import discrete
+
+        # D = D0 holds for the discrete D; the spectral one differs at O(h^2) (3 % at N = 16)
+        assert discrete.displacement("chain3", r.stroke.samples)[0] == pytest.approx(
+            0.05, rel=1e-6)
+        assert r.D == pytest.approx(0.05, rel=5e-2)
