@@ -14,22 +14,30 @@ Objectives (``C`` is the cost: torque effort ``W`` or energy ``E``; ``D`` the di
   is independent of ``U``,
 * ``distance``  least ``C`` at period ``T`` with ``D = D0``.
 
-All ratios are ``C / (s D)^p`` (``s`` the stroke direction, ``p = 1, 4`` or ``2``). Each SCP
-iteration solves
+All ratios are ``f = C / (s D)^p`` (``s`` the stroke direction, ``p = 1, 4`` or ``2``). Each
+SCP iteration solves
 
-    min_d  1/2 d^T H d + (grad C - lam p (sD)^{p-1} s grad D)^T d      (lam = C/(sD)^p)
+    min_d  1/2 d^T H d + (grad f)^T d
     s.t.   G (q_k + d_k) <= h  (every node),  |d|_inf <= rho,  s(D + grad D . d) >= sD/2
 
-(for ``distance`` the last row is the equality ``D + grad D . d = D0``): the Dinkelbach
-linearisation of the ratio, with ``H`` the exact Hessian of the objective (of the
-Lagrangian for ``distance``; exact second derivatives of ``C`` from
-:func:`geoflap.discrete.cost_hessian`, of ``D`` for abelian frames) made positive
-semidefinite by :func:`_convexify`.
-Steps are accepted on the true objective (ratio, or ``C + sigma |D - D0|``) with a standard
-trust-region ratio test; a rejected ratio step is first backtracked (``t = 1/2, 1/4``, which
-stays admissible since the polygon is convex) before a new QP is paid for. One OSQP problem is
-set up per run and updated in place (fixed sparsity, warm start), with a second, robustly
-configured one for the QPs the fast settings leave unsolved (:class:`_QP`).
+with ``grad f = (grad C - f p (sD)^{p-1} s grad D) / (sD)^p`` (the Dinkelbach linearisation)
+and ``H = f Hess(log f)``: a model of ``log f`` kept in the units of ``f`` (the same Newton
+steps near a minimum, a better model while ``f`` falls through orders of magnitude). For
+``distance`` the last row is the equality ``D + grad D . d = D0`` (moved towards ``D0`` only
+as far as the trust region reaches) and ``H`` the Hessian of the Lagrangian ``C + y D``.
+Second derivatives are exact (:func:`geoflap.discrete.cost_hessian`, and ``D`` for abelian
+frames; for SE(2) frames ``Hess D`` is a difference of its exact gradient), made positive
+semidefinite on the active face by :func:`_convexify`.
+
+Each QP: OSQP (loose tolerance, one problem per run updated in place: fixed sparsity, warm
+start) finds the active set, and :func:`_refine` solves the KKT system of that face exactly
+(a primal-dual active-set iteration), truncating the Newton step to the trust region; the
+last active set is tried first, and a tightly configured OSQP problem takes the QPs the fast
+one leaves unsolved (:class:`_QP`). Steps are accepted on the true objective (``log f``, or
+``C + sigma |D - D0|``) with a trust-region ratio test; a rejected step is first backtracked
+(``t = 1/2, 1/4``, which stays admissible since the polygon is convex) before a new QP is
+paid for. Convergence: a predicted decrease below ``tol`` and a first-order residual (NNLS
+over the active normals) below ``kkt_tol``.
 """
 
 from __future__ import annotations
