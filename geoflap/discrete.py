@@ -29,7 +29,7 @@ from geoflap import se2
 from geoflap.displacement import body_velocity
 from geoflap.models import Model, get_model
 from geoflap.params import PAPER, LinkParams
-from geoflap.reduction import reduce
+from geoflap.reduction import Reduced, reduce
 
 
 @dataclass(frozen=True)
@@ -119,7 +119,7 @@ def _energy(M, dM, delta, h):
 
 def cost_hessian(
     model: str | Model, q: np.ndarray, period: float, params: LinkParams = PAPER,
-    cost: str = "torque",
+    cost: str = "torque", reduced: Reduced | None = None,
 ) -> tuple[float, np.ndarray, np.ndarray]:
     """A discrete cost (``"torque"``: ``W = sum r^2``; ``"energy"``: ``E``), its gradient and
     its exact Hessian (2N, 2N), from one evaluation of ``M`` and its derivatives.
@@ -134,13 +134,17 @@ def cost_hessian(
       weights frozen at ``alpha = r_{k+1} - r_k``, ``beta = r_{k+1} + r_k``; its ``m m``
       block holds ``d_ijl M``;
     * energy: ``phi = Delta^T M Delta / h``.
+
+    ``reduced``: ``M`` and its derivatives at the midpoints, if already evaluated (order 3
+    for the torque cost, 2 for the energy).
     """
     if cost not in ("torque", "energy"):
         raise ValueError(f"cost must be 'torque' or 'energy', got {cost!r}")
     n = q.shape[0]
     h = period / n
     delta, mid = _steps(q)
-    red = reduce(model, mid, params, order=3 if cost == "torque" else 2)
+    red = reduced if reduced is not None else reduce(
+        model, mid, params, order=3 if cost == "torque" else 2)
     M, dM, ddM = red.M, red.dM, red.ddM
     if cost == "torque":
         res = _torque_residuals(red, delta, h)
@@ -190,18 +194,22 @@ def _scatter(blk: np.ndarray) -> np.ndarray:
 
 
 def displacement(
-    model: str | Model, q: np.ndarray, params: LinkParams = PAPER, hessian: bool = False
+    model: str | Model, q: np.ndarray, params: LinkParams = PAPER, hessian: bool = False,
+    reduced: Reduced | None = None,
 ) -> tuple[float, np.ndarray] | tuple[float, np.ndarray, np.ndarray | None]:
     """Discrete ``D`` along the model's forward direction and its exact gradient (2N,).
 
     With ``hessian=True`` also the Hessian (2N, 2N): exact for abelian frames; for SE(2)
     frames, where ``g_N`` couples every node with every other, by central differences of
     the exact gradient (``4N`` gradient evaluations, relative error about ``1e-9``).
+    ``reduced``: ``A`` and its derivatives in the forward frame at the midpoints, if already
+    evaluated.
     """
     m = get_model(model)
     fr, row = m.forward_frame()
     delta, mid = _steps(q)
-    red = reduce(m, mid, params, fr, order=2 if hessian else 1)
+    red = reduced if reduced is not None else reduce(m, mid, params, fr,
+                                                     order=2 if hessian else 1)
     if not fr.abelian:
         D, grad = _holonomy_displacement(red.A, red.dA, delta, fr.rows, row)
         if not hessian:

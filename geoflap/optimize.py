@@ -44,6 +44,7 @@ from __future__ import annotations
 
 import contextlib
 import enum
+import functools
 import io
 import sys
 import threading
@@ -59,8 +60,9 @@ from threadpoolctl import threadpool_limits
 from geoflap import discrete
 from geoflap.admissible import Polygon, diamond
 from geoflap.efficiency import evaluate
-from geoflap.models import get_model
+from geoflap.models import get_model, resolve_frame
 from geoflap.params import PAPER, LinkParams
+from geoflap.reduction import reduce
 from geoflap.stroke import Stroke
 
 OBJECTIVES = ("paper", "speed", "distance")
@@ -163,8 +165,10 @@ class OptimizeResult:
     message: str = ""
 
 
+@functools.lru_cache(maxsize=16)
 def _pattern(n: int, offsets: int) -> sparse.csc_matrix:
-    """Upper-triangular mask of 2x2 blocks within ``offsets`` (periodically) of the diagonal."""
+    """Upper-triangular mask of 2x2 blocks within ``offsets`` (periodically) of the diagonal
+    (cached: read-only)."""
     rows, cols = [], []
     for k in range(n):
         for off in range(-offsets, offsets + 1):
@@ -258,6 +262,14 @@ class _QP:
             else:
                 step = _refine(H, c, self.dense, lower, upper, res.y, self.n_box,
                                truncate=truncate)
+                if step is not None and "truncated" in step.status:
+                    # far from the optimum the box-constrained QP step can beat the scaled
+                    # Newton step by far: then keep it (a small gain can be OSQP's own
+                    # constraint violation, which the projection would undo)
+                    def model(d):
+                        return 0.5 * d @ (H @ d) + c @ d
+                    if model(res.x) < 1.25 * model(step.x):
+                        step = _Step(res.x, res.y, str(res.info.status), True)
                 if step is None:
                     step = _Step(res.x, res.y, str(res.info.status), True)
                     d = res.x
@@ -323,9 +335,9 @@ def _refine(H: np.ndarray, c: np.ndarray, A: np.ndarray, lower: np.ndarray,
             sol = np.linalg.solve(K, np.concatenate([-c, b]))
         except np.linalg.LinAlgError:
             return None
-        if not np.all(np.isfinite(sol)):
-            return None
         d, lam = sol[:n], sol[n:]
+        if not (np.all(np.isfinite(d)) and np.all(np.isfinite(lam))):
+            return None
         Ad = A[rows] @ d
         tol = 1e-9 * max(1.0, float(np.abs(d).max()))
         over = np.zeros(A.shape[0], bool)
@@ -363,9 +375,15 @@ class _Eval:
 
 
 def _evaluate(problem: Problem, q: np.ndarray) -> _Eval:
-    C, grad, H = discrete.cost_hessian(problem.model, q, problem.cost_period, problem.params,
-                                       problem.cost)
-    D, grad_D, hess_D = discrete.displacement(problem.model, q, problem.params, hessian=True)
+    m, default = resolve_frame(problem.model)
+    forward, _ = m.forward_frame()
+    red = None
+    if forward is default and forward.abelian:
+        # one evaluation of the blocks serves the cost (M) and the displacement (A)
+        red = reduce(m, 0.5 * (q + np.roll(q, -1, axis=0)), problem.params, forward, order=3)
+    C, grad, H = discrete.cost_hessian(m, q, problem.cost_period, problem.params,
+                                       problem.cost, reduced=red)
+    D, grad_D, hess_D = discrete.displacement(m, q, problem.params, hessian=True, reduced=red)
     return _Eval(C, grad, H, D, grad_D, hess_D)
 
 

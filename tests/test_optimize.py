@@ -219,24 +219,39 @@ def test_speed_objective_loop_does_not_depend_on_the_speed(cost, power):
     assert b.stroke.period == pytest.approx(a.stroke.period / 2.5, rel=1e-6)
 
 
-def test_osqp_messages_do_not_reach_standard_output(capsys):
-    """OSQP prints polishing failures to ``sys.stdout`` whatever its verbosity (this start,
-    shrinking to a corner on the paper's objective, triggers them); the SCP mutes them so
-    that ``--json`` output stays one JSON object."""
-    from threadpoolctl import threadpool_limits
+def _osqp_that_talks() -> None:
+    """A QP whose polishing OSQP announces on ``sys.stdout`` whatever ``verbose`` says."""
+    import osqp
+    import scipy.sparse as sparse
 
-    from geoflap.multistart import initial_strokes
-    from geoflap.optimize import _optimize_stroke
+    solver = osqp.OSQP()
+    solver.setup(sparse.csc_matrix(np.eye(2)), np.array([0.1, -0.1]),
+                 sparse.csc_matrix(np.eye(2)), -np.ones(2), np.ones(2), verbose=False,
+                 polishing=True)
+    solver.solve(raise_error=False)
 
-    problem = Problem(objective="paper")
-    start = initial_strokes(problem, 4, seed=0, nodes=48)[2]
-    with threadpool_limits(limits=1, user_api="blas"):
-        _optimize_stroke(problem, start, nodes=48)  # unmuted
-    assert "polishing" in capsys.readouterr().out.lower()
-    r = optimize_stroke(problem, start, nodes=48)
+
+def test_osqp_messages_do_not_reach_standard_output(capsys, monkeypatch):
+    """OSQP prints some notices and polishing failures to ``sys.stdout`` even with
+    ``verbose=False``; ``optimize_stroke`` mutes them (``--json`` output stays one JSON
+    object) and restores ``sys.stdout`` afterwards, also after an error."""
+    import geoflap.optimize as opt
+
+    _osqp_that_talks()
+    assert "polishing" in capsys.readouterr().out.lower()  # the premise
+
+    def talking(*args, **kwargs):
+        _osqp_that_talks()
+        if kwargs.get("fail"):
+            raise ValueError("boom")
+        return "result"
+
+    monkeypatch.setattr(opt, "_optimize_stroke", talking)
+    assert opt.optimize_stroke() == "result"
     assert capsys.readouterr().out == ""
-    assert r.status is Status.DEGENERATE
-    print("still connected")  # restored afterwards
+    with pytest.raises(ValueError, match="boom"):
+        opt.optimize_stroke(fail=True)
+    print("still connected")
     assert capsys.readouterr().out == "still connected\n"
 
 
