@@ -90,17 +90,12 @@ from geoflap.models import Model
 from geoflap.params import PAPER, LinkParams
 from geoflap.relax import Relaxation, Status, solve_cone
 from geoflap.seeds import Seed, extract_seed
+from geoflap.validate import check_int
 
 __all__ = ["Bound", "certified_bound"]
 
 # Relaxation of the dual's F < 0 rows, so the solver's slack cannot break the a-posteriori check.
 _DUAL_SLACK = 1e-6
-
-
-def _check_int(value, name: str, low: int) -> int:
-    if isinstance(value, bool) or not isinstance(value, numbers.Integral) or value < low:
-        raise ValueError(f"{name} must be an integer >= {low}, got {value!r}")
-    return int(value)
 
 
 @dataclass(frozen=True)
@@ -232,7 +227,7 @@ def certified_bound(source: str | Model | Field = "flapper4", polygon: Polygon |
     start = time.perf_counter()
     if not (isinstance(U, numbers.Real) and math.isfinite(U) and U > 0):
         raise ValueError(f"U (the mean swimming speed) must be a finite number > 0, got {U!r}")
-    sub = _check_int(sub, "sub", 1)
+    sub = check_int(sub, "sub", 1)
     rel = relaxation if relaxation is not None else Relaxation(
         source, polygon, grid, metric, params, solver, solver_options, refine)
     field, mesh = rel.field, rel.mesh

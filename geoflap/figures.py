@@ -49,6 +49,7 @@ from geoflap.models import Frame, Model, get_model
 from geoflap.params import PAPER, LinkParams
 from geoflap.plots import curvature_map, shape_labels
 from geoflap.stroke import Stroke
+from geoflap.validate import check_int
 
 __all__ = [
     "MIN_LAB_SAMPLES",
@@ -81,12 +82,6 @@ def _check_stroke(stroke: object) -> Stroke:
         raise TypeError(f"stroke must be a geoflap.Stroke, got {type(stroke).__name__}; build "
                         f"one with Stroke(samples, period) or Stroke.load(path)")
     return stroke
-
-
-def _check_int(value: object, name: str, low: int, what: str) -> int:
-    if isinstance(value, bool) or not isinstance(value, numbers.Integral) or value < low:
-        raise ValueError(f"{name} ({what}) must be an integer >= {low}, got {value!r}")
-    return int(value)
 
 
 def _check_params(params: object) -> LinkParams:
@@ -157,7 +152,7 @@ def lab_motion(model: str | Model, stroke: Stroke, params: LinkParams = PAPER, s
     m = get_model(model)
     stroke = _check_stroke(stroke)
     params = _check_params(params)
-    steps = _check_int(steps, "steps", 1, "time steps per stroke")
+    steps = check_int(steps, "steps (time steps per stroke)", 1)
     fr, _, point = _frame(m)
     n = steps * math.ceil(max(stroke.n, MIN_LAB_SAMPLES) / steps)
     fine = stroke if n == stroke.n else stroke.resampled(n)
@@ -176,7 +171,7 @@ def lab_motion(model: str | Model, stroke: Stroke, params: LinkParams = PAPER, s
 def snapshot_poses(model: str | Model, stroke: Stroke, params: LinkParams = PAPER,
                    count: int = 9) -> LabMotion:
     """The lab motion at the ``count`` snapshot times ``t = k T/(count - 1)`` (unshifted)."""
-    count = _check_int(count, "count", 2, "number of snapshots")
+    count = check_int(count, "count (number of snapshots)", 2)
     return lab_motion(model, stroke, params, count - 1)
 
 
@@ -247,7 +242,7 @@ def plot_stroke(
     m = get_model(model)
     stroke = _check_stroke(stroke)
     params = _check_params(params)
-    ticks = _check_int(ticks, "ticks", 0, "tick marks along the loop")
+    ticks = check_int(ticks, "ticks (tick marks along the loop)", 0)
     ax = _new_axes(ax, (6.0, 5.0))
     curvature_map(m, params, polygon=polygon, ax=ax)
     big = max(8 * stroke.n, 1024)
@@ -316,7 +311,7 @@ def plot_snapshots(
     count = motion.links.shape[0]
     if columns is None:
         columns = count if count <= 5 else math.ceil(count / 2)
-    columns = _check_int(columns, "columns", 1, "snapshots per row")
+    columns = check_int(columns, "columns (snapshots per row)", 1)
     rows = math.ceil(count / columns)
     _, fwd, point = _frame(m)
     across = 1 - fwd
@@ -412,7 +407,7 @@ def plot_tips(
     m = get_model(model)
     stroke = _check_stroke(stroke)
     params = _check_params(params)
-    dots = _check_int(dots, "dots", 1, "dots along each tip path")
+    dots = check_int(dots, "dots (dots along each tip path)", 1)
     own = ax is None
     ax = _new_axes(ax, (6.4, 4.6))
     big = max(8 * stroke.n, 1200)
@@ -543,9 +538,9 @@ def animate(
     m = get_model(model)
     stroke = _check_stroke(stroke)
     params = _check_params(params)
-    strokes = _check_int(strokes, "strokes", 1, "number of strokes to show")
-    per = _check_int(frames_per_stroke, "frames_per_stroke", 2, "frames per stroke")
-    dpi = _check_int(dpi, "dpi", 10, "dots per inch")
+    strokes = check_int(strokes, "strokes (number of strokes to show)", 1)
+    per = check_int(frames_per_stroke, "frames_per_stroke (frames per stroke)", 2)
+    dpi = check_int(dpi, "dpi (dots per inch)", 10)
     if isinstance(fps, bool) or not isinstance(fps, numbers.Real) or not 0 < fps <= 120:
         raise ValueError(f"fps (frames per second) must be a number in (0, 120], got {fps!r}")
     out = Path(path)

@@ -27,6 +27,7 @@ from scipy.spatial import Delaunay
 
 from geoflap.admissible import Polygon, diamond
 from geoflap.field import Field, spd_sqrt
+from geoflap.validate import check_int
 
 __all__ = [
     "QUAD_BARY",
@@ -56,12 +57,6 @@ QUAD_WEIGHTS = np.array([_QWA] * 3 + [_QWB] * 3)
 
 def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     return a[..., 0] * b[..., 1] - a[..., 1] * b[..., 0]
-
-
-def _check_int(value, name: str, low: int) -> int:
-    if isinstance(value, bool) or not isinstance(value, numbers.Integral) or value < low:
-        raise ValueError(f"{name} must be an integer >= {low}, got {value!r}")
-    return int(value)
 
 
 # ------------------------------------------------------------------------ polygons, triangles
@@ -150,7 +145,7 @@ def build_mesh(polygon: Polygon | None = None, grid: int = 49) -> Mesh:
     poly = diamond() if polygon is None else polygon
     if not isinstance(poly, Polygon):
         raise ValueError(f"polygon must be a geoflap.admissible.Polygon, got {polygon!r}")
-    grid = _check_int(grid, "grid", 5)
+    grid = check_int(grid, "grid", 5)
     v = poly.vertices
     lo, hi = v.min(axis=0), v.max(axis=0)
     h = float(np.max(hi - lo)) / (grid - 1)
@@ -201,7 +196,7 @@ def refine_mesh(mesh: Mesh, field: Field, rounds: int = 4, tol: float = 0.05,
     ``max |F|`` (or, with ``metric_tol``, ``M/det M`` varies by more than that relative
     amount). The dual bound of :func:`geoflap.bound.certified_bound` loses in proportion to
     these oscillations; the flapper's ``F`` is steep near the corners ``(0, +-pi)``."""
-    rounds = _check_int(rounds, "rounds", 0)
+    rounds = check_int(rounds, "rounds", 0)
     for value, name in ((tol, "tol"), (metric_tol, "metric_tol")):
         if value is not None and not (isinstance(value, numbers.Real) and value > 0):
             raise ValueError(f"{name} must be a number > 0, got {value!r}")

@@ -34,7 +34,6 @@ import dataclasses
 import hashlib
 import json
 import math
-import numbers
 import os
 import time
 from collections.abc import Iterator, Sequence
@@ -48,6 +47,7 @@ from geoflap.displacement import MIN_SAMPLES, net_displacement
 from geoflap.models import get_model
 from geoflap.optimize import OptimizeResult, Problem, Status, optimize_stroke
 from geoflap.stroke import Stroke, _atomic_write
+from geoflap.validate import check_int
 
 __all__ = [
     "Minimum",
@@ -72,12 +72,6 @@ _ATTEMPTS = 10_000
 
 
 # ---------------------------------------------------------------------------- initial strokes
-def _check_int(value: Any, name: str, low: int) -> int:
-    if isinstance(value, bool) or not isinstance(value, numbers.Integral) or value < low:
-        raise ValueError(f"{name} must be an integer >= {low}, got {value!r}")
-    return int(value)
-
-
 def _ellipse(problem: Problem, k: int, seed: int, nodes: int) -> Stroke:
     """Initial ellipse of start ``k`` (see the module docstring)."""
     poly = problem.polygon
@@ -115,9 +109,9 @@ def initial_strokes(problem: Problem, count: int, seed: int = 0,
     edges; start ``k`` is counter-clockwise for even ``k``, clockwise for odd ``k``, and does
     not depend on ``count`` (see the module docstring).
     """
-    count = _check_int(count, "count (the number of starts)", 1)
-    seed = _check_int(seed, "seed", 0)
-    nodes = _check_int(nodes, "nodes", MIN_SAMPLES)
+    count = check_int(count, "count (the number of starts)", 1)
+    seed = check_int(seed, "seed", 0)
+    nodes = check_int(nodes, "nodes", MIN_SAMPLES)
     return [_ellipse(problem, k, seed, nodes) for k in range(count)]
 
 
@@ -468,9 +462,9 @@ def scan(
     """
     t0 = time.perf_counter()
     problem = _portable(problem)
-    starts = _check_int(starts, "starts", 1)
-    nodes = _check_int(nodes, "nodes", MIN_SAMPLES)
-    max_iter = _check_int(max_iter, "max_iter", 1)
+    starts = check_int(starts, "starts", 1)
+    nodes = check_int(nodes, "nodes", MIN_SAMPLES)
+    max_iter = check_int(max_iter, "max_iter", 1)
     if scheduler is not None:
         if workers is not None:
             raise ValueError(f"workers={workers!r} sets the local process pool; with "
@@ -481,7 +475,7 @@ def scan(
                              f"'tcp://127.0.0.1:8786', got {scheduler!r}")
         _dask()  # fail before any work when Dask is missing
     else:
-        workers = (os.cpu_count() or 1) if workers is None else _check_int(workers, "workers", 1)
+        workers = (os.cpu_count() or 1) if workers is None else check_int(workers, "workers", 1)
     settings = _settings(problem, nodes, max_iter)
     if initial is None:
         initial = initial_strokes(problem, starts, seed, nodes)

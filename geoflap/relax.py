@@ -92,6 +92,7 @@ from geoflap.mesh import (
 )
 from geoflap.models import Model
 from geoflap.params import PAPER, LinkParams
+from geoflap.validate import check_int
 
 if TYPE_CHECKING:
     from geoflap.bound import Bound, certified_bound
@@ -141,12 +142,6 @@ def __getattr__(name: str):
 
 def __dir__() -> list[str]:
     return sorted(set(globals()) | set(_LAZY))
-
-
-def _check_int(value, name: str, low: int) -> int:
-    if isinstance(value, bool) or not isinstance(value, numbers.Integral) or value < low:
-        raise ValueError(f"{name} must be an integer >= {low}, got {value!r}")
-    return int(value)
 
 
 # ------------------------------------------------------------------------------ cone programs
@@ -421,7 +416,7 @@ class Relaxation:
         start = time.perf_counter()
         directions = tuple(_check_direction(d) for d in directions)
         if isinstance(mus, numbers.Integral) and not isinstance(mus, bool):
-            count = _check_int(mus, "mus", 1)
+            count = check_int(mus, "mus", 1)
             values = None
         else:
             values = [float(m) for m in mus]

@@ -36,16 +36,11 @@ from geoflap.models import Model
 from geoflap.params import PAPER, LinkParams
 from geoflap.relax import DIRECTIONS, Frontier, Region, relax
 from geoflap.stroke import Stroke
+from geoflap.validate import check_int
 
 __all__ = ["Seed", "extract_seed", "seeds"]
 
 _HARMONICS = (4, 6, 8, 12, 16, 24, 32, 48, 64, 96, 128, 192, 256)
-
-
-def _check_int(value, name: str, low: int) -> int:
-    if isinstance(value, bool) or not isinstance(value, numbers.Integral) or value < low:
-        raise ValueError(f"{name} must be an integer >= {low}, got {value!r}")
-    return int(value)
 
 
 @dataclass(frozen=True)
@@ -134,7 +129,7 @@ def extract_seed(region: Region, level: float = 0.5, n: int = 256, timing: str |
     and its metric) via :meth:`Stroke.retimed`, else constant Euclidean speed.
     """
     field, mesh = region.field, region.mesh
-    n = _check_int(n, "n", 16)
+    n = check_int(n, "n", 16)
     timing = _timing(field, timing)
     if not (isinstance(rtol, numbers.Real) and rtol > 0):
         raise ValueError(f"rtol must be a number > 0, got {rtol!r}")
@@ -166,7 +161,7 @@ def extract_seed(region: Region, level: float = 0.5, n: int = 256, timing: str |
                 break
         harmonics = k
     else:
-        samples, shrink = candidate(_check_int(harmonics, "harmonics", 1))
+        samples, shrink = candidate(check_int(harmonics, "harmonics", 1))
     stroke = Stroke(samples, period)
     count = 1 << min(13, max(10, math.ceil(math.log2(64 * harmonics))))  # 64 per mode
     with warnings.catch_warnings():
