@@ -11,7 +11,8 @@ q_k`` and midpoints ``qbar_k = (q_k + q_{k+1})/2`` wrap around (``q_N = q_0``).
 * energy cost ``E = sum_k Delta_k^T M(qbar_k) Delta_k / h`` with its exact gradient and a
   Gauss-Newton Hessian ``2 R^T R``, ``R_k = L_k^T dDelta_k`` (``M = L L^T`` frozen);
 * exact Hessians of both costs (:func:`cost_hessian`): ``W`` needs the third derivatives of
-  ``M`` (its torques contain ``dM``), ``E`` the second;
+  ``M`` (its torques contain ``dM``), ``E`` the second; :func:`second_order` gives them with
+  ``D`` and its Hessian, for the optimiser;
 * displacement ``D`` by the midpoint rule: abelian frames ``D = -sum_k A(qbar_k) . Delta_k``;
   SE(2) frames the forward row of ``g_N = prod_k exp(-A(qbar_k) Delta_k)``. Gradients are
   exact for the discrete formula (in the limit, ``dD = F`` times the normal motion).
@@ -27,9 +28,10 @@ import numpy as np
 
 from geoflap import se2
 from geoflap.displacement import body_velocity
-from geoflap.models import Model, get_model
+from geoflap.models import Model, get_model, resolve_frame
 from geoflap.params import PAPER, LinkParams
 from geoflap.reduction import Reduced, reduce
+from geoflap.torque import discrete_lagrangian_derivatives
 
 
 @dataclass(frozen=True)
@@ -66,10 +68,7 @@ def torque_residuals(
 def _torque_residuals(red, delta: np.ndarray, h: float) -> Residuals:
     n = delta.shape[0]
     M, dM, ddM = red.M, red.dM, red.ddM
-    mom = np.einsum("kip,kp->ki", M, delta) / h  # P_i
-    quad = 0.25 * np.einsum("kp,kipq,kq->ki", delta, dM, delta) / h  # Q_i
-    d1 = -mom + quad
-    d2 = mom + quad
+    d1, d2 = discrete_lagrangian_derivatives(M, dM, delta, h)
     tau = -(np.roll(d2, 1, axis=0) + d1) / h
     # derivatives of P and Q of each step with respect to its start a and end b
     half_dM_delta = 0.5 * np.einsum("kjip,kp->kij", dM, delta)  # (1/2) d_j M_ip Delta_p
@@ -230,6 +229,23 @@ def displacement(
     blk[:, 0, 0], blk[:, 0, 1], blk[:, 1, 0], blk[:, 1, 1] = (dd + sym, dd - skew, dd + skew,
                                                               dd - sym)
     return D, grad.ravel(), _scatter(blk)
+
+
+def second_order(
+    model: str | Model, q: np.ndarray, period: float, params: LinkParams = PAPER,
+    cost: str = "torque",
+) -> tuple[float, np.ndarray, np.ndarray, float, np.ndarray, np.ndarray]:
+    """``(C, grad C, Hess C, D, grad D, Hess D)``: :func:`cost_hessian` and
+    :func:`displacement` with ``hessian=True``, from one evaluation of the blocks when the
+    forward frame is the model's default, abelian one (the flapper's)."""
+    m, default = resolve_frame(model)
+    forward, _ = m.forward_frame()
+    red = None
+    if forward is default and forward.abelian:
+        red = reduce(m, _steps(q)[1], params, forward, order=3)
+    C, grad_C, hess_C = cost_hessian(m, q, period, params, cost, reduced=red)
+    D, grad_D, hess_D = displacement(m, q, params, hessian=True, reduced=red)
+    return C, grad_C, hess_C, D, grad_D, hess_D
 
 
 def _holonomy_hessian(m: Model, fr, q: np.ndarray, params: LinkParams, row: int) -> np.ndarray:

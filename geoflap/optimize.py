@@ -60,9 +60,8 @@ from threadpoolctl import threadpool_limits
 from geoflap import discrete
 from geoflap.admissible import Polygon, diamond
 from geoflap.efficiency import evaluate
-from geoflap.models import get_model, resolve_frame
+from geoflap.models import get_model
 from geoflap.params import PAPER, LinkParams
-from geoflap.reduction import reduce
 from geoflap.stroke import Stroke
 
 OBJECTIVES = ("paper", "speed", "distance")
@@ -194,8 +193,8 @@ class _QP:
     """
 
     def __init__(self, n: int, G: np.ndarray):
-        # the model Hessian is projected onto the PSD cone, which fills it in: the pattern is
-        # the full upper triangle (fixed for the whole run)
+        # the model Hessian is dense (rank-one terms of the ratio, the convexification): the
+        # pattern is the full upper triangle (fixed for the whole run)
         self.pattern = _pattern(n, n)
         self.p_rows = self.pattern.indices
         self.p_cols = np.repeat(np.arange(2 * n), np.diff(self.pattern.indptr))
@@ -209,9 +208,7 @@ class _QP:
         self.n_box = 2 * n
         self.polish = False
         self.last: np.ndarray | None = None  # multipliers of the last QP (its active set)
-        self.reused = 0  # QPs solved on the last active set, without OSQP
         self._solvers: dict[str, osqp.OSQP] = {}
-        self.fallbacks = 0  # QPs the fast settings did not solve (for the record)
 
     #: ADMM settings, tried in order. OSQP's job here is the active set: :func:`_refine`
     #: then computes the step exactly, so a loose tolerance does. ``fast``: no Ruiz
@@ -250,7 +247,6 @@ class _QP:
             step = _refine(H, c, self.dense, lower, upper, self.last, self.n_box, rounds=2,
                            truncate=truncate)
             if step is not None:
-                self.reused += 1
                 self.last = step.y
                 return step
         px = H[self.p_rows, self.p_cols]
@@ -266,21 +262,22 @@ class _QP:
                     # far from the optimum the box-constrained QP step can beat the scaled
                     # Newton step by far: then keep it (a small gain can be OSQP's own
                     # constraint violation, which the projection would undo)
-                    def model(d):
-                        return 0.5 * d @ (H @ d) + c @ d
-                    if model(res.x) < 1.25 * model(step.x):
+                    if _decrease(H, c, res.x) > 1.25 * _decrease(H, c, step.x):
                         step = _Step(res.x, res.y, str(res.info.status), True)
                 if step is None:
                     step = _Step(res.x, res.y, str(res.info.status), True)
-                    d = res.x
-                    if not -(0.5 * d @ (H @ d) + c @ d) > 0 and np.any(d):
+                    if not _decrease(H, c, res.x) > 0 and np.any(res.x):
                         step = _Step(res.x, res.y, "inaccurate: no model decrease", False)
             if step.ok:
                 break
-            self.fallbacks += 1
         self.polish = bool(np.any(np.abs(step.y) > 0))
         self.last = step.y if step.ok else None
         return step
+
+
+def _decrease(H: np.ndarray, c: np.ndarray, d: np.ndarray) -> float:
+    """The decrease ``-(1/2 d^T H d + c^T d)`` the quadratic model predicts for step ``d``."""
+    return -float(0.5 * d @ (H @ d) + c @ d)
 
 
 @dataclass(frozen=True)
@@ -308,9 +305,9 @@ def _refine(H: np.ndarray, c: np.ndarray, A: np.ndarray, lower: np.ndarray,
     leave) the box rows take part in that iteration like the others; with it, the settled
     ``d`` is scaled by ``t = min(1, rho/|d|_inf)`` into the box instead: ``t d`` keeps every
     other row (``0`` and ``d`` satisfy them) and, the model being convex, decreases it
-    monotonically in ``t``. So the step is exact along the
-    face where ADMM, at a tolerance it can reach quickly, does not resolve the small
-    gradient along the face the tail of the SCP consists of.
+    monotonically in ``t``. So the step is exact along the face, where ADMM, at a tolerance
+    it can reach quickly, does not resolve the small gradient the tail of the SCP consists
+    of.
     """
     n = H.shape[0]
     equality = lower == upper
@@ -348,9 +345,7 @@ def _refine(H: np.ndarray, c: np.ndarray, A: np.ndarray, lower: np.ndarray,
                                   | ((side[idx] < 0) & (lam > mtol)))
         if not (over.any() or under.any() or wrong.any()):
             radius = float(upper[:n_box].min())
-            t = min(1.0, radius / max(float(np.abs(d).max()), 1e-300))
-            if not truncate:
-                t = 1.0
+            t = min(1.0, radius / max(float(np.abs(d).max()), 1e-300)) if truncate else 1.0
             y_new = np.zeros_like(y)
             y_new[idx] = lam
             text = "solved (Newton step on the active face" + (
@@ -375,16 +370,8 @@ class _Eval:
 
 
 def _evaluate(problem: Problem, q: np.ndarray) -> _Eval:
-    m, default = resolve_frame(problem.model)
-    forward, _ = m.forward_frame()
-    red = None
-    if forward is default and forward.abelian:
-        # one evaluation of the blocks serves the cost (M) and the displacement (A)
-        red = reduce(m, 0.5 * (q + np.roll(q, -1, axis=0)), problem.params, forward, order=3)
-    C, grad, H = discrete.cost_hessian(m, q, problem.cost_period, problem.params,
-                                       problem.cost, reduced=red)
-    D, grad_D, hess_D = discrete.displacement(m, q, problem.params, hessian=True, reduced=red)
-    return _Eval(C, grad, H, D, grad_D, hess_D)
+    return _Eval(*discrete.second_order(problem.model, q, problem.cost_period,
+                                        problem.params, problem.cost))
 
 
 def _is_psd(H: np.ndarray, tol: float) -> bool:
@@ -477,9 +464,9 @@ def optimize_stroke(*args, **kwargs) -> OptimizeResult:
     """Optimise a stroke by SCP (see :func:`_optimize_stroke` for the arguments).
 
     BLAS runs single-threaded inside: the matrices are small (2N x 2N), where thread start-up
-    costs ten times the work. OSQP prints some failures (of its polishing, which the SCP
-    does not rely on) to ``sys.stdout`` whatever its ``verbose`` setting; that would corrupt
-    ``--json`` output, so ``sys.stdout`` is muted meanwhile.
+    costs ten times the work. OSQP prints some notices and failures (of its polishing, which
+    the SCP recovers from) to ``sys.stdout`` whatever its ``verbose`` setting; that would
+    corrupt ``--json`` output, so ``sys.stdout`` is muted meanwhile.
     """
     with threadpool_limits(limits=1, user_api="blas"), _muted_stdout():
         return _optimize_stroke(*args, **kwargs)
@@ -529,9 +516,9 @@ def _optimize_stroke(
     ``nodes``: number of time nodes (default: the initial stroke's samples, resampled).
     Stops with :class:`Status` ``CONVERGED`` when the predicted decrease falls below ``tol``
     (relative) and the first-order residual below ``kkt_tol``, ``DEGENERATE`` when the
-    loop's size falls below ``min_size`` rad (it is
-    shrinking to a point), ``TRUST_REGION_COLLAPSED``, ``ITERATION_LIMIT`` or
-    ``SOLVER_FAILURE`` (with OSQP's status text).
+    loop's size falls below ``min_size`` rad (it is shrinking to a point),
+    ``TRUST_REGION_COLLAPSED``, ``ITERATION_LIMIT`` or ``SOLVER_FAILURE`` (with OSQP's status
+    text).
     """
     t_start = time.perf_counter()
     stroke = initial if isinstance(initial, Stroke) else Stroke.from_samples(initial)
@@ -565,7 +552,7 @@ def _optimize_stroke(
     status, qp_status, residual = Status.ITERATION_LIMIT, "", np.nan
     it = failures = 0
     y_D = 0.0
-    poly_rows = qp.A[2 * n:-1].toarray()  # polygon constraints of every node, (m N, 2N)
+    poly_rows = qp.dense[2 * n:-1]  # polygon constraints of every node, (m N, 2N)
     normals = poly_rows[:0]
     for it in range(1, max_iter + 1):  # noqa: B007 (reported as the iteration count)
         scale = max(abs(merit), 1e-300) if problem.objective != "distance" else max(ev.C, 1e-300)
@@ -588,7 +575,7 @@ def _optimize_stroke(
             # Dinkelbach linearisation of C/(sD)^p, expressed in units of the ratio
             c = pref * (ev.grad_C - ev.C * p / sd * sign * ev.grad_D) / sd**p
             c_cost = pref * ev.grad_C / sd**p  # the cost's term of c, the residual's scale
-            # exact Hessian of f = pref u / v, v = (sD)^p (then projected onto the PSD cone):
+            # exact Hessian of f = pref u / v, v = (sD)^p:
             # grad^2 f = pref [H_u/v - (g_u g_v^T + g_v g_u^T)/v^2 + 2u g_v g_v^T/v^3
             #                  - u H_v / v^2]
             v = sd**p
@@ -628,12 +615,12 @@ def _optimize_stroke(
         if problem.objective == "distance":
             sigma = max(sigma, 1.5 * abs(float(res.y[-1])) * scale)
             merit = _merit(problem, ev, sign, sigma)
-        predicted = -(0.5 * d @ (H @ d) + c @ d)
+        predicted = _decrease(H, c, d)
         if problem.objective == "distance":
-            predicted += sigma * abs(ev.D - problem.distance)
-        if problem.objective == "distance":
-            # the achieved linear change of D may be less than D0 - D (clipped target)
-            predicted -= sigma * abs(ev.D + float(row @ d) - problem.distance)
+            # the penalty's predicted decrease; the achieved linear change of D may be less
+            # than D0 - D (clipped target)
+            predicted += sigma * (abs(ev.D - problem.distance)
+                                  - abs(ev.D + float(row @ d) - problem.distance))
         # ADMM meets the polygon rows only to its tolerance: put stray nodes back on it
         q_new = poly.project(q + d.reshape(n, 2))
         ev_new = _evaluate(problem, q_new)
