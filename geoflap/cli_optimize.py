@@ -84,8 +84,9 @@ def _problem(model, params, objective, cost, distance, speed, period, polygon) -
 @click.option("--workers", type=int, default=None,
               help="local processes  [default: the number of CPUs]")
 @click.option("--seed", type=int, default=0, show_default=True, help="seed of the initial ellipses")
-@click.option("--max-iter", type=int, default=200, show_default=True,
-              help="SCP iterations per start")
+@click.option("--max-iter", type=int, default=None,
+              help="SCP iterations per start  [default: 200; 300 for distance, whose small "
+                   "starts first grow]")
 @click.option("--polygon", default="diamond", show_default=True, help="admissible polygon")
 @click.option("--scheduler", default=None, metavar="ADDRESS",
               help="run on this Dask scheduler instead (pip install 'geoflap[dask]')")
@@ -106,6 +107,8 @@ def optimize(model, params, objective, cost, distance, speed, period, starts, se
     _at_least(nodes, "--nodes", 8, "time nodes per stroke")
     _at_least(workers, "--workers", 1, "local processes")
     _at_least(seed, "--seed", 0, "the seed of the initial ellipses")
+    if max_iter is None:
+        max_iter = 300 if objective == "distance" else 200
     _at_least(max_iter, "--max-iter", 1, "SCP iterations per start")
     if scheduler is not None and workers is not None:
         _fail("--workers sets the local process pool; with --scheduler the Dask cluster's "

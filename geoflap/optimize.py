@@ -23,8 +23,11 @@ SCP iteration solves
 with ``grad f = (grad C - f p (sD)^{p-1} s grad D) / (sD)^p`` (the Dinkelbach linearisation)
 and ``H = f Hess(log f)``: a model of ``log f`` kept in the units of ``f`` (the same Newton
 steps near a minimum, a better model while ``f`` falls through orders of magnitude). For
-``distance`` the last row is the equality ``D + grad D . d = D0`` (moved towards ``D0`` only
-as far as the trust region reaches) and ``H`` the Hessian of the Lagrangian ``C + y D``.
+``distance`` the last row is the equality ``D + grad D . d = D0``, moved towards ``D0`` by at
+most half of what the QP's feasible set reaches (:func:`_reach`, exact: the row is always
+attainable), and ``H`` the Hessian of the Lagrangian ``C + y D``; each trial point is put
+back on ``D = D0`` (:func:`_restore_distance`), a start that swims the other way is run
+backwards in time, and one short of ``D0`` is first grown by the speed objective.
 Second derivatives are exact (:func:`geoflap.discrete.cost_hessian`, and ``D`` for abelian
 frames; for SE(2) frames ``Hess D`` is a difference of its exact gradient), made positive
 semidefinite on the active face by :func:`_convexify`.
@@ -49,7 +52,7 @@ import io
 import sys
 import threading
 import time
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 import osqp
@@ -441,6 +444,53 @@ def _first_order_residual(g: np.ndarray, normals: np.ndarray, free: np.ndarray |
     return float(np.max(np.abs(r)) / max(norm, 1e-300))
 
 
+def _reach(g: np.ndarray, G: np.ndarray, slack: np.ndarray, rho: float) -> tuple[float, float]:
+    """The largest decrease and increase of the linearised ``D + g.d`` over the QP's feasible
+    set: ``-min`` and ``max`` of ``g.d`` over ``|d|_inf <= rho`` and ``G d_k <= slack_k`` at
+    every node. The set is a product of small convex polygons, so each node's extremes lie on
+    one of its vertices: the feasible intersections of two of its constraint lines.
+
+    ``g``: (N, 2); ``G``: (m, 2); ``slack``: (N, m), ``h - G q_k``.
+    """
+    n, m = slack.shape
+    rows = np.vstack([np.eye(2), -np.eye(2), G])  # (4 + m, 2)
+    rhs = np.hstack([np.full((n, 4), rho), np.maximum(slack, 0.0)])  # (N, 4 + m)
+    i, j = np.triu_indices(rows.shape[0], 1)
+    a, b = rows[i], rows[j]  # the line pairs, (P, 2)
+    det = a[:, 0] * b[:, 1] - a[:, 1] * b[:, 0]
+    keep = np.abs(det) > 1e-12
+    a, b, det, i, j = a[keep], b[keep], det[keep], i[keep], j[keep]
+    ri, rj = rhs[:, i], rhs[:, j]  # (N, P)
+    x = (ri * b[:, 1] - rj * a[:, 1]) / det  # Cramer's rule for each node and pair
+    y = (a[:, 0] * rj - b[:, 0] * ri) / det
+    ok = np.all(x[..., None] * rows[:, 0] + y[..., None] * rows[:, 1]
+                <= rhs[:, None, :] + 1e-12 * max(rho, 1.0), axis=-1)
+    val = x * g[:, :1] + y * g[:, 1:]
+    up = np.where(ok, val, 0.0).max(axis=1)  # d = 0 is feasible: extremes bracket 0
+    down = np.where(ok, val, 0.0).min(axis=1)
+    return float(-down.sum()), float(up.sum())
+
+
+def _restore_distance(problem: Problem, q: np.ndarray, reach: float,
+                      rounds: int = 4) -> np.ndarray | None:
+    """``q`` moved onto ``D(q) = D0`` by Gauss-Newton moves ``g (D0 - D)/|g|^2`` along
+    ``g = grad D``, each projected onto the polygon; ``None`` if that does not get within
+    ``1e-12 |D0|`` or moves a node farther than ``reach``."""
+    n = q.shape[0]
+    target = float(problem.distance)
+    start, p = q, q
+    for _ in range(rounds):
+        D, g = discrete.displacement(problem.model, p, problem.params)
+        if abs(D - target) <= 1e-12 * abs(target):
+            return p
+        p = problem.polygon.project(p + (g * (target - D) / max(float(g @ g), 1e-300))
+                                    .reshape(n, 2))
+        if float(np.max(np.abs(p - start))) > reach:
+            return None
+    D, _ = discrete.displacement(problem.model, p, problem.params)
+    return p if abs(D - target) <= 1e-12 * abs(target) else None
+
+
 def _gain(problem: Problem, merit: float, new: float) -> float:
     """The decrease of the merit that the model's prediction is compared with: ``merit -
     new`` for the distance objective, ``merit log(merit/new)`` (the decrease of ``log f`` in
@@ -510,6 +560,7 @@ def _optimize_stroke(
     kkt_tol: float = 1e-6,
     trust_radius: float = 0.2,
     min_size: float = 1e-3,
+    grow_to: float | None = None,
 ) -> OptimizeResult:
     """Optimise a stroke from ``initial`` (a :class:`Stroke` or samples (N, 2)) by SCP.
 
@@ -519,6 +570,15 @@ def _optimize_stroke(
     loop's size falls below ``min_size`` rad (it is shrinking to a point),
     ``TRUST_REGION_COLLAPSED``, ``ITERATION_LIMIT`` or ``SOLVER_FAILURE`` (with OSQP's status
     text).
+
+    The distance objective runs a stroke that swims against ``D0`` backwards in time; from
+    one whose ``|D|`` falls short of ``|D0|`` it first grows it by the speed objective's SCP
+    (``C / D^p``: the most economical growth) until ``|D| >= |D0|``, then solves for
+    ``D = D0``; ``history`` and ``residual`` are those of the second stage, ``iterations``
+    counts both. (Growing it by the composite steps alone buys displacement at any cost in
+    ``C``: from small strokes it ended on ragged loops with ``C`` 20-100x the optimum, which
+    the trust region then crawled off.)
+    ``grow_to`` (internal): stop a ratio objective as soon as ``s D >= grow_to``.
     """
     t_start = time.perf_counter()
     stroke = initial if isinstance(initial, Stroke) else Stroke.from_samples(initial)
@@ -543,6 +603,18 @@ def _optimize_stroke(
                          "zero-area loop cannot be optimised; give it some enclosed area")
     sign = 1.0 if (problem.objective != "distance" and ev.D > 0) or (
         problem.objective == "distance" and problem.distance > 0) else -1.0
+    grown = 0
+    if problem.objective == "distance" and sign * ev.D < 0:
+        # it swims the other way: its time reversal has -D and the same C
+        q = np.array(Stroke(q).reversed().samples)
+        ev = _evaluate(problem, q)
+    if problem.objective == "distance" and 0 < sign * ev.D < abs(problem.distance):
+        growth = replace(problem, objective="speed", distance=None)
+        pre = _optimize_stroke(growth, q, None, max_iter, tol, kkt_tol, trust_radius,
+                               min_size, grow_to=abs(problem.distance))
+        if pre.status is not Status.SOLVER_FAILURE:
+            q, grown = np.array(pre.stroke.samples), pre.iterations
+            ev = _evaluate(problem, q)
     pull = 0.5  # fraction of the trust region's reach in D the distance step aims for
     sigma = 0.0  # l1 penalty weight of the distance merit; kept above 1.5 |y_D|
     qp = _QP(n, G)
@@ -554,7 +626,7 @@ def _optimize_stroke(
     y_D = 0.0
     poly_rows = qp.dense[2 * n:-1]  # polygon constraints of every node, (m N, 2N)
     normals = poly_rows[:0]
-    for it in range(1, max_iter + 1):  # noqa: B007 (reported as the iteration count)
+    for it in range(1, max(max_iter - grown, 1) + 1):  # noqa: B007 (reported)
         scale = max(abs(merit), 1e-300) if problem.objective != "distance" else max(ev.C, 1e-300)
         box = np.full(2 * n, rho)
         poly_up = (h[None, :] - q @ G.T).ravel()
@@ -566,9 +638,10 @@ def _optimize_stroke(
             # the penalty merit, and the trust region then collapses (measured)
             H = _convexify(H, normals, shift=False)
             row = ev.grad_D
-            # move towards D0 only as far as the trust region can reach (composite step)
-            reach = pull * rho * float(np.sum(np.abs(ev.grad_D)))
-            lo_row = up_row = float(np.clip(problem.distance - ev.D, -reach, reach))
+            # move towards D0 only part of the way the feasible set reaches (composite
+            # step): the row is then always attainable
+            down, up = _reach(ev.grad_D.reshape(n, 2), G, (h[None, :] - q @ G.T), rho)
+            lo_row = up_row = float(np.clip(problem.distance - ev.D, -pull * down, pull * up))
         else:
             p, sd = problem.power, sign * ev.D
             pref = problem.prefactor()
@@ -625,13 +698,13 @@ def _optimize_stroke(
         q_new = poly.project(q + d.reshape(n, 2))
         ev_new = _evaluate(problem, q_new)
         merit_new = _merit(problem, ev_new, sign, sigma)
-        if problem.objective == "distance" and merit_new > merit - 0.1 * predicted:
-            # second-order correction: restore D = D0 by a least-norm move along grad D,
-            # kept inside the polygon (Maratos effect of the curved constraint)
-            g = ev_new.grad_D
-            corr = g * (problem.distance - ev_new.D) / max(float(g @ g), 1e-300)
-            q_soc = q_new + corr.reshape(n, 2)
-            if np.all(poly.violation(q_soc) <= 1e-12):
+        if problem.objective == "distance" and lo_row == problem.distance - ev.D:
+            # the step aims at D = D0: put the trial point back on D = D0 (the linearised
+            # row misses it at second order, the Maratos effect that otherwise holds the
+            # trust region down at tiny radii), by least-norm moves along grad D inside
+            # the polygon
+            q_soc = _restore_distance(problem, q_new, rho)
+            if q_soc is not None:
                 ev_soc = _evaluate(problem, q_soc)
                 merit_soc = _merit(problem, ev_soc, sign, sigma)
                 if merit_soc < merit_new:
@@ -664,6 +737,9 @@ def _optimize_stroke(
         if ratio > 0.1:
             q, ev, merit = q_new, ev_new, merit_new
             history.append(merit)
+            if grow_to is not None and sign * ev.D >= grow_to:
+                status = Status.CONVERGED
+                break
             if problem.objective == "distance":
                 y_D = float(y[-1]) * scale
             if ratio > 0.75 and step > 0.99 * rho:
@@ -686,7 +762,7 @@ def _optimize_stroke(
             status = Status.TRUST_REGION_COLLAPSED
             break
     final = Stroke(q, problem.period if problem.objective != "speed" else 1.0)
-    return _result(problem, final, status, history, residual, it, qp_status, t_start)
+    return _result(problem, final, status, history, residual, it + grown, qp_status, t_start)
 
 
 def _result(problem, final, status, history, residual, it, qp_status, t_start):

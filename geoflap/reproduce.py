@@ -46,13 +46,15 @@ class Settings:
     nodes: int = 48  # the torque cost is under-resolved below ~48 nodes (see README)
     max_iter: int = 120
     paper_max_iter: int = 30  # the paper's objective only shrinks the stroke
+    distance_max_iter: int = 300  # small starts grow first, then meet D = D0: 80-260 its
     frontier_points: int = 5
     convergence_nodes: tuple[int, ...] = (24, 32, 48)
     grid: int = 161
     movie_strokes: int = 3
 
 
-QUICK = Settings(starts=2, nodes=16, max_iter=40, paper_max_iter=20, frontier_points=3,
+QUICK = Settings(starts=2, nodes=16, max_iter=40, paper_max_iter=20, distance_max_iter=60,
+                 frontier_points=3,
                  convergence_nodes=(16, 24), grid=41, movie_strokes=1)
 
 
@@ -142,7 +144,7 @@ def run(out: Path, settings: Settings = Settings(), workers: int | None = None,
     scans["distance"] = scan(problems["distance"], starts=settings.starts,
                              nodes=settings.nodes, seed=seed, workers=workers,
                              out=out / "distance", progress=progress,
-                             max_iter=settings.max_iter)
+                             max_iter=settings.distance_max_iter)
     report["objectives"] = {}
     report["distance_target"] = problems["distance"].distance
     best_strokes = {}

@@ -7,6 +7,7 @@ import types
 import numpy as np
 import pytest
 
+from geoflap import discrete
 from geoflap.admissible import box, diamond
 from geoflap.efficiency import evaluate
 from geoflap.frontier import trace_frontier
@@ -95,6 +96,60 @@ def test_distance_objective_finds_the_circle():
     assert np.ptp(radii) / radii.mean() < 0.02  # a circle
     speed = np.linalg.norm(r.stroke.velocity, axis=1)
     assert np.ptp(speed) / speed.mean() < 0.02  # run at constant speed
+
+
+@pytest.mark.parametrize("direction", [1, -1])
+def test_distance_objective_from_a_tiny_start_finds_the_circle(direction):
+    """A start with 1 % of D0 (and one swimming the other way, D < 0 < D0) still reaches the
+    circle: it is grown by the ratio objective first, and reversed in time if needed."""
+    m = _constant_model()
+    d0, T = 0.3, 1.0
+    start = Stroke.ellipse([1.5, -1.2], [0.05, direction * 0.03], tilt=0.4, n=32)
+    r = optimize_stroke(Problem(model=m, objective="distance", distance=d0, period=T,
+                                polygon=box([-3, -3], [3, 3])), start, max_iter=100)
+    exact = 16 * np.pi**3 * d0 / (F0 * T**3)
+    assert r.status is Status.CONVERGED
+    assert r.D == pytest.approx(d0, rel=1e-2)
+    assert r.value / r.D * d0 == pytest.approx(exact, rel=1e-6)
+    radii = np.linalg.norm(r.stroke.samples - r.stroke.samples.mean(axis=0), axis=1)
+    assert np.ptp(radii) / radii.mean() < 1e-6
+
+
+def test_distance_objective_from_a_small_far_start_reaches_the_common_minimum():
+    """flapper4, N = 48: a small ellipse far from the optimum (D = 0.04 for D0 = 1) converges
+    to the minimum a large start finds (it used to end on a ragged loop with W 24x
+    larger at the iteration limit)."""
+    p = Problem(objective="distance", distance=1.0)
+    small = Stroke.ellipse([0.86, -1.45], [0.27, 0.25], tilt=0.3, n=48)
+    near = Stroke.ellipse([-0.34, -2.0], [0.45, 0.45], n=48)
+    a = optimize_stroke(p, small, max_iter=200)
+    b = optimize_stroke(p, near, max_iter=200)
+    assert a.status is Status.CONVERGED and b.status is Status.CONVERGED
+    assert discrete.displacement("flapper4", a.stroke.samples)[0] == pytest.approx(1.0,
+                                                                                  rel=1e-9)
+    assert a.discrete_value == pytest.approx(b.discrete_value, rel=1e-6)  # (mirror images)
+
+
+def test_reach_is_the_linear_program_optimum():
+    """The distance step's reach (largest change of grad D . d over the box and the polygon
+    at every node, by vertex enumeration) equals scipy's LP solution, inside and on the
+    polygon."""
+    from scipy.optimize import linprog
+
+    from geoflap.optimize import _reach
+
+    G, h = diamond().inequalities()
+    rng = np.random.default_rng(3)
+    for trial in range(12):
+        q = rng.uniform(-2.0, 2.0, (6, 2))
+        q = diamond().project(q) if trial % 2 else 0.5 * q  # nodes on edges and corners
+        g, rho = rng.standard_normal((6, 2)), float(rng.uniform(0.01, 1.0))
+        slack = h[None, :] - q @ G.T
+        lp = {s: linprog(s * g.ravel(), A_ub=np.kron(np.eye(6), G), b_ub=slack.ravel(),
+                         bounds=[(-rho, rho)] * 12) for s in (1, -1)}
+        down, up = _reach(g, G, slack, rho)
+        assert up == pytest.approx(-lp[-1].fun, rel=1e-9, abs=1e-12)
+        assert down == pytest.approx(-lp[1].fun, rel=1e-9, abs=1e-12)
 
 
 def test_paper_objective_matches_the_small_stroke_formula_on_the_constant_model():
@@ -267,7 +322,6 @@ def test_se2_frame_model_converges(objective):
     assert r.residual < 1e-6
     assert np.all(p.polygon.violation(r.stroke.samples) <= 1e-12)
     if objective == "distance":
-        from geoflap import discrete
 
         # D = D0 holds for the discrete D; the spectral one differs at O(h^2) (3 % at N = 16)
         assert discrete.displacement("chain3", r.stroke.samples)[0] == pytest.approx(
