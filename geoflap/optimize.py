@@ -668,8 +668,11 @@ def _optimize_stroke(
             lo_row, up_row = -0.5 * sd, np.inf
         lower = np.concatenate([-box, np.full(poly_up.size, -np.inf), [lo_row]])
         upper = np.concatenate([box, poly_up, [up_row]])
-        res = qp.solve(H / scale, c / scale, lower, upper, row,
-                       truncate=problem.objective != "distance")
+        # the equality row's target is ~0 once D = D0: a step scaled into the trust region
+        # then keeps it, and the scaling avoids the box rows' active-set churn
+        truncate = problem.objective != "distance" or abs(lo_row) <= 1e-9 * abs(
+            problem.distance)
+        res = qp.solve(H / scale, c / scale, lower, upper, row, truncate=truncate)
         qp_status = res.status
         if not res.ok:
             failures += 1
