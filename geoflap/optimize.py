@@ -79,6 +79,7 @@ class Status(enum.Enum):
     TRUST_REGION_COLLAPSED = "trust region collapsed"
     ITERATION_LIMIT = "iteration limit reached"
     SOLVER_FAILURE = "QP solver failure"
+    UNREACHED = "the prescribed displacement D0 is not reached"
 
 
 @dataclass(frozen=True)
@@ -568,8 +569,9 @@ def _optimize_stroke(
     Stops with :class:`Status` ``CONVERGED`` when the predicted decrease falls below ``tol``
     (relative) and the first-order residual below ``kkt_tol``, ``DEGENERATE`` when the
     loop's size falls below ``min_size`` rad (it is shrinking to a point),
-    ``TRUST_REGION_COLLAPSED``, ``ITERATION_LIMIT`` or ``SOLVER_FAILURE`` (with OSQP's status
-    text).
+    ``TRUST_REGION_COLLAPSED``, ``ITERATION_LIMIT``, ``SOLVER_FAILURE`` (with OSQP's status
+    text), or for the distance objective ``UNREACHED`` when it stops off ``D = D0`` (the
+    polygon caps ``|D|`` below ``|D0|`` near the stroke).
 
     The distance objective runs a stroke that swims against ``D0`` backwards in time; from
     one whose ``|D|`` falls short of ``|D0|`` it first grows it by the speed objective's SCP
@@ -764,6 +766,12 @@ def _optimize_stroke(
         if rho < 1e-12:
             status = Status.TRUST_REGION_COLLAPSED
             break
+    if problem.objective == "distance" and status in (
+            Status.CONVERGED, Status.TRUST_REGION_COLLAPSED) and abs(
+            ev.D - problem.distance) > 1e-6 * abs(problem.distance):
+        # stationary for the penalty merit, but off the constraint: no admissible stroke
+        # near here reaches D0 (the polygon caps the displacement)
+        status = Status.UNREACHED
     final = Stroke(q, problem.period if problem.objective != "speed" else 1.0)
     return _result(problem, final, status, history, residual, it + grown, qp_status, t_start)
 
@@ -788,8 +796,11 @@ def _result(problem, final, status, history, residual, it, qp_status, t_start):
         message = f"{status.value} at theta* = ({centre[0]:.4f}, {centre[1]:.4f})"
     if status is Status.SOLVER_FAILURE:
         message = f"{status.value}: OSQP status '{qp_status}'"
+    if status is Status.UNREACHED:
+        message = (f"{status.value}: the best stroke found has D = {D:.6g} against D0 = "
+                   f"{problem.distance:.6g}; a smaller |D0| is attainable")
     discrete = float(history[-1])
-    if abs(discrete / value - 1) > 0.05:
+    if status is not Status.UNREACHED and abs(discrete / value - 1) > 0.05:
         message += (f"; under-resolved: the discretised objective {discrete:.6g} and the "
                     f"continuous one {value:.6g} differ by more than 5 %, use more nodes")
     return OptimizeResult(

@@ -130,6 +130,18 @@ def test_distance_objective_from_a_small_far_start_reaches_the_common_minimum():
     assert a.discrete_value == pytest.approx(b.discrete_value, rel=1e-6)  # (mirror images)
 
 
+def test_unreachable_distance_is_reported_not_converged():
+    """With M = I, F = F0 in the box [-1, 1]^2 no stroke has D > 4 F0 (winding one over the
+    whole box): asking for D0 = 10 must end UNREACHED, with the D it got to, not CONVERGED."""
+    p = Problem(model=_constant_model(), objective="distance", distance=10.0,
+                polygon=box([-1, -1], [1, 1]))
+    r = optimize_stroke(p, Stroke.ellipse([0.1, 0.0], [0.5, 0.3], n=32), max_iter=100)
+    assert r.status is Status.UNREACHED
+    d = discrete.displacement(p.model, r.stroke.samples)[0]  # F0 x the node polygon's area
+    assert 0.9 * 4 * F0 < d <= 4 * F0 * (1 + 1e-12)
+    assert "D0 = 10" in r.message and "under-resolved" not in r.message
+
+
 def test_reach_is_the_linear_program_optimum():
     """The distance step's reach (largest change of grad D . d over the box and the polygon
     at every node, by vertex enumeration) equals scipy's LP solution, inside and on the
