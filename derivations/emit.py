@@ -11,7 +11,10 @@ Each model frame becomes ``geoflap/_generated/<model>_<frame>.py`` with:
 * ``link_poses(theta1, theta2, l) -> (..., N, 3)``: ``(phi, x, y)`` of each link in the frame;
 * ``point_<name>(theta1, theta2, l) -> (..., 2)`` for the model's named points;
 * for abelian frames (one group row) the closed forms ``connection`` ``(..., 1, 2)``,
-  ``exterior_derivative`` ``(..., 1)`` and ``reduced_metric`` ``(..., 2, 2)``.
+  ``exterior_derivative`` ``(..., 1)`` and ``reduced_metric`` ``(..., 2, 2)``, and
+  ``curvature_metric_terms``: the polynomial pieces of ``dA`` and ``M / det M`` with their
+  gradients, in plain arithmetic (no array construction), so that it also evaluates on
+  interval objects (:mod:`geoflap.interval`).
 
 All derivatives are symbolic. Output is deterministic: inputs are built in a fixed order and
 ``sympy.cse`` runs with canonical ordering, so regeneration is byte-identical.
@@ -124,6 +127,24 @@ def _function(
             k += 1
         names.append(out_name)
     lines.append(f"    return {', '.join(names)}")
+    return "\n".join(lines) + "\n"
+
+
+def _plain_function(name: str, args: tuple[sp.Symbol, ...], outputs: list[tuple[str, sp.Expr]],
+                    doc: str, half: bool) -> str:
+    """A function of plain arithmetic only (``+ - * / **`` and the ``cos``, ``sin`` it is
+    given), returning a tuple of scalars or arrays: it also runs on interval objects."""
+    exprs = [e for _, e in outputs]
+    subs, reduced = sp.cse(exprs, symbols=sp.numbered_symbols("x"), order="canonical")
+    arg_names = ", ".join(str(a) for a in args)
+    arg2 = "0.5 * theta2" if half else "theta2"
+    lines = [f"def {name}({arg_names}, cos=np.cos, sin=np.sin):", f'    """{doc}"""',
+             "    c1, s1 = cos(theta1), sin(theta1)",
+             f"    c2, s2 = cos({arg2}), sin({arg2})"]
+    lines += [f"    {sym} = {_print(expr)}" for sym, expr in subs]
+    lines += [f"    {out} = {_print(expr)}" for (out, _), expr in zip(outputs, reduced,
+                                                                      strict=True)]
+    lines.append(f"    return {', '.join(out for out, _ in outputs)}")
     return "\n".join(lines) + "\n"
 
 
@@ -261,6 +282,33 @@ def module_text(spec: ModelSpec, frame: str) -> str:
                 args,
                 [("M", metric, (2, 2))],
                 "Closed-form reduced metric M = I_shp - I_cpl^T I_cpl / I_loc. " + doc_args,
+                half,
+            )
+        )
+        # the pieces as polynomials, for interval enclosures (few operations, so little
+        # overestimation; gradients for the mean-value form): dA = N / q^2 and
+        # M / det M = P / R, with P = q M = q I_shp - I_cpl^T I_cpl and R = det of the full
+        # inertia [[I_loc, I_cpl], [I_cpl^T, I_shp]] = q det M (Schur complement)
+        num = _reduce((dp[1][0] * q - cpl[0, 1] * dq[0]) - (dp[0][1] * q - cpl[0, 0] * dq[1]))
+        full = sp.Matrix([[q, cpl[0, 0], cpl[0, 1]], [cpl[0, 0], shp[0, 0], shp[0, 1]],
+                          [cpl[0, 1], shp[0, 1], shp[1, 1]]])
+        pieces = [("N", num), ("q", q)]
+        pieces += [(f"P{a + 1}{b + 1}", _reduce(q * shp[a, b] - cpl[0, a] * cpl[0, b]))
+                   for a, b in ((0, 0), (0, 1), (1, 1))]
+        pieces.append(("R", _reduce(full.det(method="berkowitz"))))
+        terms = []
+        for name, poly in pieces:
+            terms += [(name, poly)] + [(f"{name}_d{j + 1}", pdiff(poly, j, half)) for j in (0, 1)]
+        parts.append(
+            _plain_function(
+                "curvature_metric_terms",
+                args,
+                terms,
+                "Polynomial pieces with their theta-derivatives (X, X_d1, X_d2 for each), as a "
+                "tuple: N, q with dA = N / q^2 (q = I_loc); P11, P12, P22, R with M / det M = "
+                "P / R (P = q M, R = det of the full inertia = q det M). Plain arithmetic with "
+                "the given cos and sin, so interval objects may be passed for theta1, "
+                "theta2. " + doc_args,
                 half,
             )
         )

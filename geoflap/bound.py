@@ -45,31 +45,43 @@ triangle by one matrix ``(1 + eta_T) M_T/det M_T``. With ``F`` replaced by an up
 ``1/lambda`` is a true *upper* bound on ``Lambda_+`` (its implied discrete TV
 *under*-estimates length). The solver's field is checked a posteriori in NumPy (rescaled to
 satisfy ``phi° <= 1`` exactly at the vertices, then the largest valid ``lambda`` is computed in
-closed form), so solver tolerances cannot spoil it. The one non-rigorous step:
-``Fbar_T`` and ``eta_T`` come from sampling ``F`` and ``M`` on a barycentric lattice in each
-triangle plus a margin for what lies between the samples (twice the linear-interpolation
-error bound ``max |d^T H d| / 6``, the Hessian term estimated by second differences of the
-samples; :func:`geoflap.mesh.triangle_bounds`), not from interval arithmetic. For a constant
-``F`` and the Euclidean metric the margins vanish and the bound is rigorous.
+closed form), so solver tolerances cannot spoil it. ``Fbar_T`` and ``eta_T`` come, by
+default, from interval arithmetic (:func:`geoflap.mesh.triangle_enclosures`: the generated
+polynomial pieces of ``F`` and ``M/det M`` enclosed over ``split x split`` sub-boxes of each
+triangle with outward rounding, :mod:`geoflap.enclosure`), so the bound is a proof up to that
+last floating-point check and to the accuracy of the C library's ``cos`` and ``sin`` (within
+one ulp; the enclosures allow two). ``Bound.rigorous`` is then ``True``. For fields without an
+enclosure, or with ``rigorous=False``, they are estimates: ``F`` and ``M`` sampled on a
+barycentric lattice in each triangle plus a margin for what lies between the samples (twice
+the linear-interpolation error bound ``max |d^T H d| / 6``, the Hessian term estimated by
+second differences; :func:`geoflap.mesh.triangle_bounds`). For a constant ``F`` and the
+Euclidean metric those margins vanish and that bound is rigorous too.
 
-Measured (flapper4, paper parameters, diamond, ``'metric'``; ``grid`` lattice points across
-the diamond, graded ``refine`` rounds where ``F`` oscillates by more than ``tol max |F|``;
-CLARABEL, 2 cores; the best stroke is the smoothed boundary of the best region at constant
-metric speed, its ``D/L`` exact, so a true lower bound on ``Lambda``)::
+Measured (``experiments/bound_table.py``: flapper4, paper parameters, diamond,
+``'metric'``; ``grid`` lattice points across the diamond, graded ``refine`` rounds where
+``F`` oscillates by more than ``tol max |F|``; CLARABEL, 2 cores; the best stroke is the
+smoothed boundary of the best region at constant metric speed, its ``D/L`` exact, so a true
+lower bound on ``Lambda``; "rigorous": interval enclosures, ``split = 8``; "sampled": the
+estimates, ``sub = 4``; times: relaxation and sampled bound, then the rigorous bound)::
 
-    grid refine tol  triangles  P1 Lambda_h  best stroke D/L  dual bound  certified E/D >=  time
-      25    4   0.05     8564     0.21218        0.21711        0.25457       15.43          8 s
-      49    4   0.05    12182     0.21260        0.21702        0.24606       16.52         10 s
-      73    4   0.05    15212     0.21290        0.21705        0.24308       16.92         16 s
-      49    6   0.02    61935     0.21545        0.21725        0.22839       19.17         89 s
+    grid refine  tol  triangles     P1  stroke D/L  sampled E/D >=  rigorous E/D >=  time s
+      25    4   0.05      8564  0.21218     0.21711  0.25457  15.43   0.26714  14.01   4 + 12
+      49    4   0.05     12182  0.21260     0.21702  0.24606  16.52   0.25501  15.38   8 + 21
+      73    4   0.05     15212  0.21290     0.21705  0.24308  16.92   0.25062  15.92  10 + 26
+      49    6   0.02     61935  0.21545     0.21725  0.22839  19.17   0.23187  18.60  65 + 124
 
-So ``0.2173 <= Lambda <= 0.2284`` and the least effort per distance at ``U = 1`` lies in
-``[19.17, 21.19]`` (the best stroke's ``E/D``). The P1 value is *beaten* by its own smoothed
-stroke (by 2 % on the coarser meshes): the primal discretisation over-estimates length, as
-stated in :mod:`geoflap.relax`, so ``Lambda_h`` is an approximation from below, not a bound.
-The dual bound converges slowly (first order in the triangle size, dominated by the
-per-triangle maxima of ``F`` near the corner ``(0, +-pi)`` and of the metric); refinement, not
-the base grid, moves it. Random admissible ellipses reach at most ``D/L = 0.177``.
+So, proved: ``0.2173 <= Lambda <= 0.2319``, and the least effort per distance at ``U = 1``
+lies in ``[18.60, 21.19]`` (the best stroke's ``E/D``). The sampled estimates give a tighter
+``19.17``, which was the figure quoted before the enclosures existed: their margins happen to
+be generous for ``F`` (the rigorous ``Fbar_T`` is often *below* the sampled one) and too
+small for the metric, where the interval test, entry by entry on ``M/det M``, is the main
+loss (on the first mesh: rigorous ``F`` with the sampled metric gives 15.11, the sampled ``F``
+with the rigorous metric 14.35). The P1 value is *beaten* by its own smoothed stroke (by 2 %
+on the coarser meshes): the primal discretisation over-estimates length, as stated in
+:mod:`geoflap.relax`, so ``Lambda_h`` is an approximation from below, not a bound. The dual
+bound converges slowly (first order in the triangle size, dominated by the per-triangle
+maxima of ``F`` near the corner ``(0, +-pi)`` and of the metric); refinement, not the base
+grid, moves it. Random admissible ellipses reach at most ``D/L = 0.177``.
 """
 
 from __future__ import annotations
@@ -85,7 +97,7 @@ import scipy.sparse as sp
 
 from geoflap.admissible import Polygon
 from geoflap.field import Field
-from geoflap.mesh import Mesh, triangle_bounds
+from geoflap.mesh import Mesh, triangle_bounds, triangle_enclosures
 from geoflap.models import Model
 from geoflap.params import PAPER, LinkParams
 from geoflap.relax import Relaxation, Status, solve_cone
@@ -127,6 +139,7 @@ class Bound:
     optimum: Seed | None
     optimum_ratio: float
     optimum_speed_objective: float
+    rigorous: bool
     seconds: float
 
     def as_dict(self) -> dict[str, object]:
@@ -140,7 +153,7 @@ class Bound:
             "triangles": self.triangles, "metric": self.metric,
             "optimum_D_over_L": self.optimum_ratio,
             "optimum_speed_objective": self.optimum_speed_objective,
-            "seconds": self.seconds,
+            "rigorous": self.rigorous, "seconds": self.seconds,
         }
 
 
@@ -216,13 +229,19 @@ def certified_bound(source: str | Model | Field = "flapper4", polygon: Polygon |
                     grid: int = 49, metric: str | None = None, params: LinkParams = PAPER,
                     U: float = 1.0, sub: int = 4, solver: str = "CLARABEL",
                     solver_options: dict | None = None, refine: int = 4,
-                    relaxation: Relaxation | None = None) -> Bound:
+                    relaxation: Relaxation | None = None, rigorous: bool | None = None,
+                    split: int = 8) -> Bound:
     """``Lambda = sup |D|/L`` over all strokes in the polygon, bracketed: the certified upper
     bound (dual RT0 calibration, ``sub``-point sampling of ``F`` and ``M`` per triangle edge)
     and the achievable primal value; the minimal effort per distance ``E/D`` at mean speed
     ``U`` is at least ``U / upper^2`` (the theorem in the module docstring), and the best
     region's boundary at constant metric speed (``Bound.optimum``) nearly attains
     ``U / lower^2``. Pass ``relaxation`` to reuse a compiled :class:`Relaxation`.
+
+    ``rigorous``: per-triangle bounds of ``F`` and ``M`` by interval arithmetic
+    (:func:`geoflap.mesh.triangle_enclosures`, ``split x split`` sub-boxes per triangle), the
+    default where the field has an enclosure (flapper4); ``False``: the sampled estimates
+    (:func:`geoflap.mesh.triangle_bounds`, ``sub``). ``Bound.rigorous`` says which was used.
     """
     start = time.perf_counter()
     if not (isinstance(U, numbers.Real) and math.isfinite(U) and U > 0):
@@ -231,7 +250,14 @@ def certified_bound(source: str | Model | Field = "flapper4", polygon: Polygon |
     rel = relaxation if relaxation is not None else Relaxation(
         source, polygon, grid, metric, params, solver, solver_options, refine)
     field, mesh = rel.field, rel.mesh
-    tb = triangle_bounds(mesh, field, sub)
+    if rigorous is None:
+        rigorous = field.enclosure is not None
+    if rigorous and field.enclosure is None:
+        raise ValueError(f"rigorous=True needs an interval enclosure of the field "
+                         f"{field.label!r} (geoflap.enclosure); it has none: pass "
+                         f"rigorous=False for the sampled estimates")
+    tb = triangle_enclosures(mesh, field, split) if rigorous else triangle_bounds(mesh, field,
+                                                                               sub)
     dual = _Dual(mesh, tb.C, rel.solver, rel.solver_options)
     upper, lower, verified, best = {}, {}, True, None
     for d, fbar in ((1, tb.f_pos), (-1, tb.f_neg)):
@@ -257,4 +283,5 @@ def certified_bound(source: str | Model | Field = "flapper4", polygon: Polygon |
                  U / ratio**2 if ratio > 0 else math.inf,
                  U / ratio_lower**2 if ratio_lower > 0 else math.inf,
                  float(U), verified, mesh.grid, int(mesh.triangles.shape[0]),
-                 field.metric_kind, seed, opt_ratio, opt_obj, time.perf_counter() - start)
+                 field.metric_kind, seed, opt_ratio, opt_obj, bool(rigorous),
+                 time.perf_counter() - start)

@@ -152,7 +152,9 @@ def relax(model, params, polygon, grid, refine, metric, mus, solver, no_bound, o
                        f"{p.status.name}{mark}")
     if bound is not None:
         click.echo(f"sup |D|/L over all strokes: certified <= {bound.ratio:.5f} "
-                   f"({'verified' if bound.verified else 'NOT verified'}), best region "
+                   f"({'verified' if bound.verified else 'NOT verified'}; per-triangle "
+                   f"bounds {'by interval arithmetic' if bound.rigorous else 'sampled'}), "
+                   f"best region "
                    f"{bound.ratio_lower:.5f}, its smoothed stroke {bound.optimum_ratio:.5f}")
         energy = ("E = integral thetadot^T M thetadot dt" if metric == "metric"
                   else "E = integral |thetadot|^2 dt")

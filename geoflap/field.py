@@ -25,6 +25,7 @@ import numpy as np
 from geoflap import fourier
 from geoflap.connection import forward_curvature
 from geoflap.displacement import net_displacement
+from geoflap.enclosure import model_enclosure
 from geoflap.models import Model, get_model
 from geoflap.params import PAPER, LinkParams
 from geoflap.reduction import reduce
@@ -63,7 +64,10 @@ class Field:
     ``curvature(theta (..., 2)) -> (...)``; ``metric(theta (..., 2)) -> (..., 2, 2)``
     (symmetric positive definite) or ``None`` for the Euclidean length. ``model`` and
     ``params`` (set by :func:`model_field`) let seeds be timed at constant metric speed and
-    their ``D`` be computed by :func:`geoflap.displacement.net_displacement`.
+    their ``D`` be computed by :func:`geoflap.displacement.net_displacement`. ``enclosure``
+    (``lo, hi (n, 2) -> (F, (Q11, Q12, Q22))`` as :class:`geoflap.interval.Interval` over the
+    boxes, ``Q = M/det M``; :mod:`geoflap.enclosure`) makes per-triangle bounds rigorous;
+    :func:`model_field` sets it where the model has the generated terms.
     """
 
     curvature: Callable[[np.ndarray], np.ndarray]
@@ -71,6 +75,7 @@ class Field:
     label: str = "custom field"
     model: Model | None = None
     params: LinkParams = PAPER
+    enclosure: Callable | None = None
 
     def __post_init__(self) -> None:
         if not callable(self.curvature):
@@ -125,7 +130,7 @@ def model_field(model: str | Model = "flapper4", params: LinkParams = PAPER,
         raise ValueError(f"params must be a geoflap.params.LinkParams, got {params!r}")
     metric_fn = functools.partial(_model_metric, m, params) if metric == "metric" else None
     return Field(functools.partial(_model_curvature, m, params), metric_fn,
-                 f"{m.name} ({metric})", m, params)
+                 f"{m.name} ({metric})", m, params, model_enclosure(m, params))
 
 
 def as_field(source: str | Model | Field, params: LinkParams = PAPER,

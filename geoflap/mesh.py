@@ -9,9 +9,10 @@ it (edge midpoints, Delaunay again) where the field varies fast. Functions on th
 ``eta_T`` with ``M/det M <= (1 + eta_T) M_T/det M_T`` (``M_T`` at the centroid) by sampling
 on a barycentric lattice plus a margin for what lies between the samples: twice the
 linear-interpolation error bound ``max |d^T H d| / 6``, the Hessian term estimated by second
-differences of the samples. These are estimates, not interval arithmetic (the one
-non-rigorous step of :func:`geoflap.bound.certified_bound`); for a constant ``F`` and the
-Euclidean metric the margins vanish.
+differences of the samples. These are estimates; for a constant ``F`` and the Euclidean
+metric the margins vanish. :func:`triangle_enclosures` computes the same bounds rigorously,
+by interval arithmetic over sub-boxes of each triangle (:mod:`geoflap.enclosure`), for
+fields that carry an enclosure (the flapper's).
 """
 
 from __future__ import annotations
@@ -26,7 +27,9 @@ import numpy as np
 from scipy.spatial import Delaunay
 
 from geoflap.admissible import Polygon, diamond
+from geoflap.enclosure import psd_margin
 from geoflap.field import Field, spd_sqrt
+from geoflap.interval import Interval
 from geoflap.validate import check_int
 
 __all__ = [
@@ -40,6 +43,7 @@ __all__ = [
     "refine_mesh",
     "triangle_areas",
     "triangle_bounds",
+    "triangle_enclosures",
 ]
 
 # Degree-4 six-point rule on the triangle (Strang & Fix / Dunavant): barycentric points, weights
@@ -251,6 +255,93 @@ class TriangleBounds:
     C: np.ndarray
     osc: np.ndarray
     eta: np.ndarray
+
+
+_CHUNK = 1 << 17  # boxes per enclosure call
+
+
+def _sub_boxes(corners: np.ndarray, split: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The ``split x split`` sub-boxes ``(t, s, 2)`` (lower, upper corners) of each triangle's
+    bounding box, and which of them meet the triangle ``(t, s)`` (a sub-box is left out when
+    all of it lies strictly outside one edge line)."""
+    lo, hi = corners.min(axis=1), corners.max(axis=1)
+    grid = np.arange(split)
+    i, j = (a.ravel() for a in np.meshgrid(grid, grid, indexing="ij"))
+    step = (hi - lo) / split
+    box_lo = lo[:, None, :] + np.stack([i, j], axis=-1)[None] * step[:, None, :]
+    box_hi = box_lo + step[:, None, :]
+    edge = np.roll(corners, -1, axis=1) - corners  # (t, 3, 2)
+    # (e_y, -e_x) points to the right of each edge: outwards on a counter-clockwise triangle
+    orientation = np.sign(_cross(edge[:, 0], edge[:, 1]))[:, None, None]
+    normal = orientation * np.stack([edge[..., 1], -edge[..., 0]], axis=-1)
+    reach = np.einsum("tke,tke->tk", normal, corners)  # (t, 3): the triangle's extent
+    box_min = (np.einsum("tke,tse->tsk", normal, box_lo)
+               + np.einsum("tke,tse->tsk", np.minimum(normal, 0.0), box_hi - box_lo))
+    keep = np.all(box_min <= reach[:, None, :] + 1e-12, axis=-1)
+    return box_lo, box_hi, keep
+
+
+def _enclose(field: Field, corners: np.ndarray, Qc: np.ndarray | None,
+             split: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """``Fbar_+, Fbar_-, eta`` on the triangles ``corners`` (non-finite where the enclosure is
+    too wide at this ``split``)."""
+    box_lo, box_hi, keep = _sub_boxes(corners, split)
+    t, s = keep.shape
+    flat_lo, flat_hi = box_lo.reshape(-1, 2), box_hi.reshape(-1, 2)
+    parts = [field.enclosure(flat_lo[k:k + _CHUNK], flat_hi[k:k + _CHUNK])
+             for k in range(0, t * s, _CHUNK)]  # bounded memory: ~150 temporaries per box
+
+    def gather(get) -> Interval:
+        return Interval(np.concatenate([get(p).lo for p in parts]),
+                        np.concatenate([get(p).hi for p in parts]))
+
+    def top(x: np.ndarray) -> np.ndarray:
+        return np.where(keep, x.reshape(t, s), -np.inf).max(axis=1)
+
+    F = gather(lambda p: p[0])
+    eta = np.zeros(t)
+    if Qc is not None:
+        # the test per sub-box: the hull of the entries over the whole triangle would pair
+        # extremes that no single shape has
+        Q = tuple(gather(lambda p, i=i: p[1][i]) for i in range(3))
+        eta = top(psd_margin(np.repeat(Qc, s, axis=0), Q))
+    return top(F.hi), top(-F.lo), eta
+
+
+def triangle_enclosures(mesh: Mesh, field: Field, split: int = 8,
+                        max_split: int = 64) -> TriangleBounds:
+    """Rigorous bounds of ``F`` and ``M`` on every triangle by interval arithmetic
+    (:mod:`geoflap.enclosure`; needs ``field.enclosure``): each triangle's bounding box split
+    into ``split x split`` sub-boxes, those a triangle edge separates from the triangle left
+    out; triangles where an enclosure is not finite (a denominator's enclosure reaches 0)
+    are split twice as finely, up to ``max_split``. ``C = sqrt(1 + eta_T) (M_T/det
+    M_T)^(1/2)`` as in :func:`triangle_bounds`."""
+    if field.enclosure is None:
+        raise ValueError(f"the field {field.label!r} has no interval enclosure; use "
+                         f"triangle_bounds (sampled estimates) instead")
+    split = check_int(split, "split", 1)
+    max_split = check_int(max_split, "max_split", split)
+    Mc = field.M(mesh.centroids)
+    Qc = Mc / np.linalg.det(Mc)[:, None, None]
+    metric = field.metric is not None
+    t = mesh.triangles.shape[0]
+    f_pos, f_neg, eta = np.full(t, np.inf), np.full(t, np.inf), np.full(t, np.inf)
+    todo = np.arange(t)
+    while todo.size:
+        f_pos[todo], f_neg[todo], eta[todo] = _enclose(
+            field, mesh.corners[todo], Qc[todo] if metric else None, split)
+        todo = todo[~(np.isfinite(f_pos[todo]) & np.isfinite(f_neg[todo])
+                      & np.isfinite(eta[todo]))]
+        if todo.size and 2 * split > max_split:
+            raise ValueError(f"the enclosure of {field.label!r} is not finite on "
+                             f"{todo.size} triangles even at split = {split}; refine the mesh")
+        split *= 2
+    osc = f_pos + f_neg
+    if not metric:
+        eye = np.broadcast_to(np.eye(2), Qc.shape).copy()
+        return TriangleBounds(f_pos, f_neg, eye, osc, eta)
+    C = np.sqrt(1.0 + eta)[:, None, None] * spd_sqrt(Qc)
+    return TriangleBounds(f_pos, f_neg, C, osc, eta)
 
 
 def triangle_bounds(mesh: Mesh, field: Field, sub: int = 4) -> TriangleBounds:

@@ -1,9 +1,9 @@
 """Generated model code. DO NOT EDIT: regenerate with `geoflap derive`.
 
-Source: derivations/*.py, sha256 987345511977f640e757483e0dadc9abb65c946c3d6f754dc2bad3fc146d38b0
+Source: derivations/*.py, sha256 e592f11a024d5076a888f5e69a9d3c7f0299339866d4bb86b4077983495b9f13
 """
 
-SOURCE_SHA256 = '987345511977f640e757483e0dadc9abb65c946c3d6f754dc2bad3fc146d38b0'
+SOURCE_SHA256 = 'e592f11a024d5076a888f5e69a9d3c7f0299339866d4bb86b4077983495b9f13'
 
 #: (model, frame) -> module name in this package
 MODULES = {

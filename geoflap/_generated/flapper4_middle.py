@@ -3,7 +3,7 @@
 DO NOT EDIT. Regenerate with `geoflap derive`; `geoflap derive --check` fails when
 this file is stale.
 
-Source: derivations/*.py, sha256 987345511977f640e757483e0dadc9abb65c946c3d6f754dc2bad3fc146d38b0
+Source: derivations/*.py, sha256 e592f11a024d5076a888f5e69a9d3c7f0299339866d4bb86b4077983495b9f13
 Group rows: y; shape variables: theta1, theta2 (arguments theta1, theta2).
 Inertia blocks are polynomials in c1, s1 = cos, sin(theta1) and c2, s2 = cos, sin(theta2/2).
 """
@@ -15,7 +15,7 @@ FRAME = 'middle'
 GROUP_ROWS = ('y',)
 N_LINKS = 4
 POINTS = ('middle_joint',)
-SOURCE_SHA256 = '987345511977f640e757483e0dadc9abb65c946c3d6f754dc2bad3fc146d38b0'
+SOURCE_SHA256 = 'e592f11a024d5076a888f5e69a9d3c7f0299339866d4bb86b4077983495b9f13'
 
 
 def _as_arrays(*args):
@@ -493,3 +493,155 @@ def reduced_metric(theta1, theta2, J, m1, m2, l):
     M[..., 1, 0] = x16
     M[..., 1, 1] = -x10*x14**2 + x15 + x17 + x8*(2*m2*x0 - x17)
     return M
+
+
+def curvature_metric_terms(theta1, theta2, J, m1, m2, l, cos=np.cos, sin=np.sin):
+    """Polynomial pieces with their theta-derivatives (X, X_d1, X_d2 for each), as a tuple: N, q with dA = N / q^2 (q = I_loc); P11, P12, P22, R with M / det M = P / R (P = q M, R = det of the full inertia = q det M). Plain arithmetic with the given cos and sin, so interval objects may be passed for theta1, theta2. Arguments: theta1, theta2 (rad, arrays broadcast together), J, m1, m2, l."""
+    c1, s1 = cos(theta1), sin(theta1)
+    c2, s2 = cos(0.5 * theta2), sin(0.5 * theta2)
+    x0 = m1**2
+    x1 = 4*l
+    x2 = m2**2
+    x3 = x1*x2
+    x4 = -x3
+    x5 = 4*m1
+    x6 = l*m2
+    x7 = x5*x6
+    x8 = x4 + x7
+    x9 = -x8
+    x10 = c2*x9
+    x11 = c2**3
+    x12 = x11*x8
+    x13 = c2**2
+    x14 = s2*x13
+    x15 = l*x0
+    x16 = -16*x15
+    x17 = l*x2
+    x18 = 12*x17
+    x19 = x16 + x18 + x7
+    x20 = c1*s1
+    x21 = 8*m2
+    x22 = m1*x21
+    x23 = l*x22
+    x24 = -12*l*x0
+    x25 = c1**2
+    x26 = s2*x25
+    x27 = -8*x15
+    x28 = 8*x17
+    x29 = x16 + x23 + x28
+    x30 = c1*x11
+    x31 = c1*x10
+    x32 = s1*x14
+    x33 = m1*x6
+    x34 = 16*x33
+    x35 = -24*x15
+    x36 = s1*s2
+    x37 = c1*x36
+    x38 = -32*x15
+    x39 = c2*x25
+    x40 = 16*x17 + x34 + x38
+    x41 = x11*x25
+    x42 = x14*x20
+    x43 = 2*m1
+    x44 = x43*x6
+    x45 = 6*x33
+    x46 = 6*x17
+    x47 = x45 - x46
+    x48 = 12*x33
+    x49 = x18 + x35 + x48
+    x50 = 2*m2
+    x51 = x43 - x50
+    x52 = -4*m2 + x5
+    x53 = c2*x37
+    x54 = -x52
+    x55 = x13*x25
+    x56 = c2*s2
+    x57 = 8*m1
+    x58 = -x21 + x57
+    x59 = x13*x20
+    x60 = c2*x26
+    x61 = J*x5
+    x62 = 4*m2
+    x63 = J*x62
+    x64 = l**2
+    x65 = m2*x64
+    x66 = x5*x65
+    x67 = x2*x64
+    x68 = 4*x67
+    x69 = x61 - x63
+    x70 = x66 + x69
+    x71 = x25*x70
+    x72 = x22*x64
+    x73 = J*x21
+    x74 = J*x57
+    x75 = -x73 + x74
+    x76 = x72 + x75
+    x77 = -x76
+    x78 = 16*J
+    x79 = m2*x78
+    x80 = m1*x65
+    x81 = m1*x78 - x79 + 16*x80
+    x82 = -x70
+    x83 = x20*x82 + x59*x76 + x60*x76
+    x84 = x43*x65
+    x85 = J*x50
+    x86 = J*x43
+    x87 = -x85 + x86
+    x88 = x84 + x87
+    x89 = 2*x67
+    x90 = x72 - x89
+    x91 = x66 + x89
+    x92 = -c1*x13*x90 + c1*x72 + c2*x36*x91 + x86
+    x93 = s1*x13
+    x94 = c1*x56
+    x95 = -s1*x72 + x90*x93 + x91*x94
+    x96 = s1*(-x67 - x84) + x90*x94 + x91*x93
+    x97 = x0*x64
+    x98 = 4*x97
+    x99 = x67 + x85 + x98
+    x100 = x66 + x98
+    x101 = -x61 + x63 + x89
+    x102 = x101 - x72 + x98
+    x103 = x69 + x89
+    x104 = 8*x97
+    x105 = 12*x80
+    x106 = J**2
+    x107 = x106*x43
+    x108 = J*x89
+    x109 = l**4
+    x110 = -2*m1*x109*x2 + x108
+    x111 = x106*x50
+    x112 = x0*x109
+    x113 = J*x104 + x112*x21
+    x114 = x111 + x113
+    x115 = m1*x64
+    x116 = x113 + x115*x73
+    x117 = x106*x5
+    x118 = x106*x62
+    x119 = x109*x2
+    x120 = J*x68 - x119*x5
+    x121 = -x117 + x118 + x120
+    x122 = x113 - x115*x79 + x121
+    x123 = x117 - x118 + x120
+    x124 = x106*x21
+    x125 = 8*J*x67 - x119*x57
+    x126 = 16*m2*x112 + x78*x97
+    N = c1*x14*x8 - c2*x19*x20 + s1*x10 + s1*x12 + s1*x29*x30 + s2*(-x0*x1 - x4) + x13*x26*x29 + x14*(-x27 - x3 - x7) + x26*(-x23 - x24 - x3)
+    N_d1 = c1*x12 + c2*x19 - x11*x29 + x31 + x32*x9 + x37*(x28 + x34 + x35) + x39*(-24*x17 - x23 - x38) + x40*x41 - x40*x42
+    N_d2 = c2*(-10*x15 + x46 + x7) + x11*(-x24 - x45 - x46) + x30*x47 + x31 - x32*x47 + x36*(-2*x17 + x44) + x37*(x27 + x44 + x46) + x39*(22*l*x0 - 10*x17 - x48) + x41*x49 - x42*x49
+    q = x25*x51 + x43 + x50 + x52*x53 + x54*x55
+    q_d1 = x20*x54 + x54*x56 + x58*x59 + x58*x60
+    q_d2 = -x20*x51 + x52*x59 + x52*x60
+    P11 = x13*x68 + x53*x76 + x55*x77 + x61 + x63 + x66 + x71
+    P11_d1 = x20*x77 + x56*x77 + x59*x81 + x60*x81
+    P11_d2 = -x56*x68 + x83
+    P12 = x13*x89 + x25*x88 + x53*x70 + x55*x82 + x84 + x85 + x92
+    P12_d1 = x56*x82 + x83 + x95
+    P12_d2 = -x20*x88 + x56*x71 - x56*x89 + x59*x70 + x96
+    P22 = -x100*x13 + x102*x55 + x103*x53 + x25*(6*m1*m2*x64 + x86 - x99) + 6*x80 + x92 + x99
+    P22_d1 = -x103*x56 + x20*(x101 + x104 - x105) + x59*(16*m1*m2*x64 - x104 - x68 - x73 + x74) + x60*(x68 + x75) + x95
+    P22_d2 = x100*x56 - x102*x60 + x103*x59 + x20*(-x67 - x87) + x96
+    R = J*x105 + x107 + x108 + x114 - x116*x13 + x119*x43 + x122*x55 + x123*x53 + x25*(12*J*m1*m2*x64 + x107 - x110 - x114)
+    R_d1 = -x123*x56 + x20*(-24*J*x80 + x121 + x126) + x59*(32*J*m1*m2*x64 + 8*m1*x106 - x124 - x125 - x126) + x60*(x106*x57 - x124 + x125)
+    R_d2 = x116*x56 - x122*x60 + x123*x59 + x20*(-x107 - x110 + x111)
+    return N, N_d1, N_d2, q, q_d1, q_d2, P11, P11_d1, P11_d2, P12, P12_d1, P12_d2, P22, P22_d1, P22_d2, R, R_d1, R_d2
