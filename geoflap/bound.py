@@ -65,19 +65,20 @@ lower bound on ``Lambda``; "rigorous": interval enclosures, ``split = 8``; "samp
 estimates, ``sub = 4``; times: relaxation and sampled bound, then the rigorous bound)::
 
     grid refine  tol  triangles     P1  stroke D/L  sampled E/D >=  rigorous E/D >=  time s
-      25    4   0.05      8564  0.21218     0.21711  0.25457  15.43   0.26714  14.01   4 + 12
-      49    4   0.05     12182  0.21260     0.21702  0.24606  16.52   0.25501  15.38   8 + 21
-      73    4   0.05     15212  0.21290     0.21705  0.24308  16.92   0.25062  15.92  10 + 26
-      49    6   0.02     61935  0.21545     0.21725  0.22839  19.17   0.23187  18.60  65 + 124
+      25    4   0.05      8564  0.21218     0.21711  0.25457  15.43   0.25823  15.00   4 + 23
+      49    4   0.05     12182  0.21260     0.21702  0.24606  16.52   0.24862  16.18   6 + 33
+      73    4   0.05     15212  0.21290     0.21705  0.24308  16.92   0.24530  16.62   9 + 44
+      49    6   0.02     61935  0.21545     0.21725  0.22839  19.17   0.22927  19.02  59 + 217
 
-So, proved: ``0.2173 <= Lambda <= 0.2319``, and the least effort per distance at ``U = 1``
-lies in ``[18.60, 21.19]`` (the best stroke's ``E/D``). The sampled estimates give a tighter
-``19.17``, which was the figure quoted before the enclosures existed: their margins happen to
-be generous for ``F`` (the rigorous ``Fbar_T`` is often *below* the sampled one) and too
-small for the metric, where the interval test, entry by entry on ``M/det M``, is the main
-loss (on the first mesh: rigorous ``F`` with the sampled metric gives 15.11, the sampled ``F``
-with the rigorous metric 14.35). The P1 value is *beaten* by its own smoothed stroke (by 2 %
-on the coarser meshes): the primal discretisation over-estimates length, as stated in
+So, proved: ``0.2173 <= Lambda <= 0.2293``, and the least effort per distance at ``U = 1``
+lies in ``[19.02, 21.19]`` (the best stroke's ``E/D``). The sampled estimates, the figure
+quoted before the enclosures existed, are 1-3 % tighter: their margin is generous for ``F``
+(the rigorous ``Fbar_T`` is often *below* the sampled one) and the metric's is a little
+optimistic (on the first mesh: rigorous ``F`` with the sampled metric gives 15.11, the
+sampled ``F`` with the rigorous metric 15.33). Testing the metric entry by entry on an
+interval matrix instead of by the determinant's mean-value form gave 14.01 and 18.60 on the
+first and last meshes. The P1 value is *beaten* by its own smoothed stroke (by 2 % on the
+coarser meshes): the primal discretisation over-estimates length, as stated in
 :mod:`geoflap.relax`, so ``Lambda_h`` is an approximation from below, not a bound. The dual
 bound converges slowly (first order in the triangle size, dominated by the per-triangle
 maxima of ``F`` near the corner ``(0, +-pi)`` and of the metric); refinement, not the base

@@ -12,10 +12,11 @@ sub-boxes.
 * ``F = -dA`` of the forward (abelian) frame: ``Fbar_T`` bounds ``F`` and ``-F`` above on
   ``T``;
 * ``Q = M / det M``: with ``Q_T`` the value at the centroid (a float matrix, taken as exact),
-  ``eta_T`` is the least ``eta >= 0`` (by bisection, rounded up) for which ``(1 + eta) Q_T -
-  [Q]`` is positive semidefinite for every member of the interval matrix ``[Q]``. Sufficient
-  for a symmetric 2x2 interval matrix ``[[a, b], [b, d]]``: ``a_lo >= 0``, ``d_lo >= 0`` and
-  ``a_lo d_lo >= max b^2``.
+  ``eta_T`` is the least ``eta >= 0`` (by bisection) for which ``(1 + eta) Q_T - Q(theta)``
+  is positive semidefinite on the triangle: its diagonal entries and its determinant are
+  enclosed from below on every sub-box, the determinant by its own mean-value form, so the
+  correlation of the entries is kept (an entry-by-entry interval matrix test pairs extremes
+  that no single shape has, and measured 2x the eta).
 
 Only models whose forward frame is abelian with one group row have the generated terms
 (flapper4's ``middle`` frame); other fields fall back to the sampled estimates of
@@ -26,6 +27,7 @@ from __future__ import annotations
 
 import functools
 from collections.abc import Callable
+from dataclasses import dataclass
 
 import numpy as np
 
@@ -34,10 +36,10 @@ from geoflap.interval import Interval
 from geoflap.models import Model
 from geoflap.params import LinkParams
 
-__all__ = ["box_enclosure", "model_enclosure", "psd_margin"]
+__all__ = ["BoxEnclosure", "box_enclosure", "model_enclosure", "psd_margin"]
 
-#: ``Enclosure(lo (n, 2), hi (n, 2)) -> (F, (Q11, Q12, Q22))``: intervals over each box.
-Enclosure = Callable[[np.ndarray, np.ndarray], tuple[Interval, tuple[Interval, ...]]]
+#: ``Enclosure(lo (n, 2), hi (n, 2)) -> BoxEnclosure``: intervals over each box.
+Enclosure = Callable[[np.ndarray, np.ndarray], "BoxEnclosure"]
 
 
 def _terms(model: Model):
@@ -61,16 +63,44 @@ def _evaluate(terms, consts, t1, t2):
     return terms(t1, t2, *args, cos=interval.cos, sin=interval.sin)
 
 
+@dataclass(frozen=True)
+class BoxEnclosure:
+    """Enclosures over a batch of boxes: ``F``; ``Q = (Q11, Q12, Q22)`` over each box, at its
+    centre (``Q_centre``) and the gradients over it (``Q_grad[i] = (dQ_i/dtheta1,
+    dQ_i/dtheta2)``); ``dX``: the box minus its centre, per axis."""
+
+    F: Interval
+    Q: tuple[Interval, Interval, Interval]
+    Q_centre: tuple[Interval, Interval, Interval]
+    Q_grad: tuple[tuple[Interval, Interval], ...]
+    dX: tuple[Interval, Interval]
+
+    @staticmethod
+    def concatenate(parts: list[BoxEnclosure]) -> BoxEnclosure:
+        def cat(get) -> Interval:
+            return Interval(np.concatenate([get(p).lo for p in parts]),
+                            np.concatenate([get(p).hi for p in parts]))
+
+        three = range(3)
+        return BoxEnclosure(
+            cat(lambda p: p.F),
+            tuple(cat(lambda p, i=i: p.Q[i]) for i in three),
+            tuple(cat(lambda p, i=i: p.Q_centre[i]) for i in three),
+            tuple(tuple(cat(lambda p, i=i, j=j: p.Q_grad[i][j]) for j in (0, 1))
+                  for i in three),
+            tuple(cat(lambda p, j=j: p.dX[j]) for j in (0, 1)))
+
+
 def box_enclosure(terms, consts: tuple[float, ...], lo: np.ndarray,
-                  hi: np.ndarray) -> tuple[Interval, tuple[Interval, ...]]:
-    """``F`` and ``(Q11, Q12, Q22)`` enclosed over the boxes ``[lo, hi]`` (n, 2) (module
+                  hi: np.ndarray) -> BoxEnclosure:
+    """``F`` and ``Q = M/det M`` enclosed over the boxes ``[lo, hi]`` (n, 2) (module
     docstring): every polynomial piece, and then ``F = -N/q^2`` and ``Q = P/R``, as the
     natural extension intersected with the mean-value form."""
     lo, hi = np.asarray(lo, dtype=float), np.asarray(hi, dtype=float)
     X = [Interval(lo[:, j], hi[:, j]) for j in (0, 1)]
     mid = 0.5 * (lo + hi)
     C = [Interval(mid[:, j]) for j in (0, 1)]
-    dX = [X[j] - C[j] for j in (0, 1)]
+    dX = (X[0] - C[0], X[1] - C[1])
     on_box = _evaluate(terms, consts, *X)
     at_centre = _evaluate(terms, consts, *C)
 
@@ -88,43 +118,47 @@ def box_enclosure(terms, consts: tuple[float, ...], lo: np.ndarray,
     # F = -dA (PHYSICS.md: F = -DA, DA = dA in an abelian frame), dA = N / q^2
     F = mean_value(-N / q**2, -centre["N"] / centre["q"] ** 2, dF)
     R = box["R"]
-    Q = []
+    Q, Qc, dQ = [], [], []
     for name in ("P11", "P12", "P22"):
         P = box[name]
-        dQ = [(grad[name][j] * R - P * grad["R"][j]) / R**2 for j in (0, 1)]
-        Q.append(mean_value(P / R, centre[name] / centre["R"], dQ))
-    return F, tuple(Q)
+        d = tuple((grad[name][j] * R - P * grad["R"][j]) / R**2 for j in (0, 1))
+        Qc.append(centre[name] / centre["R"])
+        Q.append(mean_value(P / R, Qc[-1], d))
+        dQ.append(d)
+    return BoxEnclosure(F, tuple(Q), tuple(Qc), tuple(dQ), dX)
 
 
-def psd_margin(Q_T: np.ndarray, Q: tuple[Interval, Interval, Interval],
-               iterations: int = 60) -> np.ndarray:
-    """The least ``eta >= 0`` (within ``1e-12``, rounded up) with ``(1 + eta) Q_T - [Q]``
-    positive semidefinite for every member of ``[Q]`` (sufficient test, module docstring);
-    ``inf`` where none up to ``eta = 1e6`` is found. ``Q_T``: (n, 2, 2)."""
-    a, b, d = Q
+def psd_margin(Q_T: np.ndarray, enc: BoxEnclosure, iterations: int = 20) -> np.ndarray:
+    """The least ``eta >= 0`` (to ``2^-iterations`` of a first bracket, rounded up) for
+    which ``(1 + eta) Q_T - Q(theta)`` is positive semidefinite at every shape of each box:
+    its diagonal entries and its determinant ``g(theta)`` are enclosed from below, ``g`` by
+    its own mean-value form (the entries' correlation kept to second order); ``inf`` where
+    even ``eta = 1e6`` fails. ``Q_T``: (n, 2, 2), taken as exact."""
+    (Q11, Q12, Q22), (C11, C12, C22) = enc.Q, enc.Q_centre
+    (g11, g12, g22), dX = enc.Q_grad, enc.dX
+    T11, T12, T22 = (Interval(Q_T[:, a, b]) for a, b in ((0, 0), (0, 1), (1, 1)))
 
     def ok(eta: np.ndarray) -> np.ndarray:
-        s = 1.0 + eta
-        a_lo = s * Q_T[:, 0, 0] - a.hi
-        d_lo = s * Q_T[:, 1, 1] - d.hi
-        off = np.maximum(np.abs(s * Q_T[:, 0, 1] - b.lo), np.abs(s * Q_T[:, 0, 1] - b.hi))
-        # a margin of 1e-12 relative absorbs the rounding of this float test
-        tol = 1e-12 * (np.abs(a_lo) + np.abs(d_lo) + off**2 + 1e-300)
-        return (a_lo >= 0) & (d_lo >= 0) & (a_lo * d_lo - off * off >= tol)
+        s = Interval(1.0 + eta)
+        a, b, d = s * T11 - Q11, s * T12 - Q12, s * T22 - Q22
+        ac, bc, dc = s * T11 - C11, s * T12 - C12, s * T22 - C22
+        grad = [2.0 * (b * g12[j]) - g11[j] * d - a * g22[j] for j in (0, 1)]
+        g = (a * d - b * b).intersect(ac * dc - bc * bc + grad[0] * dX[0] + grad[1] * dX[1])
+        return (a.lo >= 0) & (d.lo >= 0) & (g.lo >= 0)
 
     with np.errstate(invalid="ignore", over="ignore"):  # infinite entries fail the test
-        return _bisect(ok, Q_T.shape[0], iterations)
-
-
-def _bisect(ok, n: int, iterations: int) -> np.ndarray:
-    low = np.zeros(n)
-    high = np.full(n, 1e6)
-    good = ok(low)
-    feasible = ok(high)
-    for _ in range(iterations):
-        mid = 0.5 * (low + high)
-        m_ok = ok(mid)
-        high = np.where(m_ok, mid, high)
-        low = np.where(m_ok, low, mid)
-    eta = np.where(good, 0.0, high * (1.0 + 1e-12) + 1e-12)
+        n = Q_T.shape[0]
+        low, high = np.zeros(n), np.full(n, 1e6)
+        good, feasible = ok(low), ok(high)
+        # bracket from above by decades, then bisect
+        for e in range(-6, 7):
+            trial = np.full(n, 10.0**e)
+            high = np.where(~good & (high == 1e6) & ok(trial), trial, high)
+        low = np.where(high < 1e6, 0.1 * high, low)
+        low = np.where(high <= 1e-6, 0.0, low)
+        for _ in range(iterations):
+            mid = 0.5 * (low + high)
+            m_ok = ok(mid)
+            high, low = np.where(m_ok, mid, high), np.where(m_ok, low, mid)
+    eta = np.where(good, 0.0, high)
     return np.where(feasible, eta, np.inf)

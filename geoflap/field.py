@@ -65,8 +65,8 @@ class Field:
     (symmetric positive definite) or ``None`` for the Euclidean length. ``model`` and
     ``params`` (set by :func:`model_field`) let seeds be timed at constant metric speed and
     their ``D`` be computed by :func:`geoflap.displacement.net_displacement`. ``enclosure``
-    (``lo, hi (n, 2) -> (F, (Q11, Q12, Q22))`` as :class:`geoflap.interval.Interval` over the
-    boxes, ``Q = M/det M``; :mod:`geoflap.enclosure`) makes per-triangle bounds rigorous;
+    (``lo, hi (n, 2) ->`` :class:`geoflap.enclosure.BoxEnclosure`: interval enclosures of
+    ``F`` and ``Q = M/det M`` over the boxes) makes per-triangle bounds rigorous;
     :func:`model_field` sets it where the model has the generated terms.
     """
 

@@ -27,9 +27,8 @@ import numpy as np
 from scipy.spatial import Delaunay
 
 from geoflap.admissible import Polygon, diamond
-from geoflap.enclosure import psd_margin
+from geoflap.enclosure import BoxEnclosure, psd_margin
 from geoflap.field import Field, spd_sqrt
-from geoflap.interval import Interval
 from geoflap.validate import check_int
 
 __all__ = [
@@ -288,23 +287,17 @@ def _enclose(field: Field, corners: np.ndarray, Qc: np.ndarray | None,
     box_lo, box_hi, keep = _sub_boxes(corners, split)
     t, s = keep.shape
     flat_lo, flat_hi = box_lo.reshape(-1, 2), box_hi.reshape(-1, 2)
-    parts = [field.enclosure(flat_lo[k:k + _CHUNK], flat_hi[k:k + _CHUNK])
-             for k in range(0, t * s, _CHUNK)]  # bounded memory: ~150 temporaries per box
-
-    def gather(get) -> Interval:
-        return Interval(np.concatenate([get(p).lo for p in parts]),
-                        np.concatenate([get(p).hi for p in parts]))
+    enc = BoxEnclosure.concatenate(
+        [field.enclosure(flat_lo[k:k + _CHUNK], flat_hi[k:k + _CHUNK])
+         for k in range(0, t * s, _CHUNK)])  # bounded memory: ~150 temporaries per box
 
     def top(x: np.ndarray) -> np.ndarray:
         return np.where(keep, x.reshape(t, s), -np.inf).max(axis=1)
 
-    F = gather(lambda p: p[0])
+    F = enc.F
     eta = np.zeros(t)
     if Qc is not None:
-        # the test per sub-box: the hull of the entries over the whole triangle would pair
-        # extremes that no single shape has
-        Q = tuple(gather(lambda p, i=i: p[1][i]) for i in range(3))
-        eta = top(psd_margin(np.repeat(Qc, s, axis=0), Q))
+        eta = top(psd_margin(np.repeat(Qc, s, axis=0), enc))
     return top(F.hi), top(-F.lo), eta
 
 
