@@ -89,10 +89,13 @@ def _figure(front, bound, model, params, polygon, path: Path) -> list[Path]:
 @click.option("--solver", default="CLARABEL", show_default=True, type=click.Choice(SOLVERS),
               help="conic solver (ships with cvxpy)")
 @click.option("--no-bound", is_flag=True, help="skip the certified bound (the dual program)")
+@click.option("--sampled", is_flag=True,
+              help="per-triangle maxima of F and M by sampling (about 3x faster, an estimate) "
+                   "instead of interval arithmetic (a proof, where the model has it)")
 @click.option("--out", type=click.Path(path_type=Path), default=Path("relax"),
               show_default=True, help="folder for the figure and the seed strokes")
 @click.option("--json", "as_json", is_flag=True, help="print one JSON object")
-def relax(model, params, polygon, grid, refine, metric, mus, solver, no_bound, out,
+def relax(model, params, polygon, grid, refine, metric, mus, solver, no_bound, sampled, out,
           as_json) -> None:
     """Frontier of the largest D at a given boundary length (convex relaxation), global
     seeds for the stroke optimiser and a certified bound on sup |D|/L."""
@@ -115,7 +118,8 @@ def relax(model, params, polygon, grid, refine, metric, mus, solver, no_bound, o
     except ValueError as exc:
         _fail(str(exc))
     front = rel.frontier(mus)
-    bound = None if no_bound else certified_bound(relaxation=rel)
+    bound = None if no_bound else certified_bound(relaxation=rel,
+                                                  rigorous=False if sampled else None)
     seed_files = []
     for k, region in enumerate(front.regions):
         seed = extract_seed(region)

@@ -242,7 +242,7 @@ def test_cli_writes_frontier_bound_seeds_and_figure(tmp_path):
     data = json.loads(r.output)
     assert {"frontier", "bound", "seeds"} <= set(data)
     assert all({"mu", "D", "length"} <= set(p) for p in data["frontier"])
-    assert data["bound"]["verified"]
+    assert data["bound"]["verified"] and data["bound"]["rigorous"]
     assert data["bound"]["speed_objective"] == pytest.approx(
         1.0 / data["bound"]["sup_D_over_L"] ** 2)
     for entry in data["seeds"]:
@@ -252,3 +252,6 @@ def test_cli_writes_frontier_bound_seeds_and_figure(tmp_path):
     text = CliRunner().invoke(main, ["relax", "--grid", "13", "--refine", "0", "--mus", "2",
                                      "--no-bound", "--out", str(out)])
     assert text.exit_code == 0 and "D/L" in text.output
+    sampled = CliRunner().invoke(main, ["relax", "--grid", "13", "--refine", "0", "--mus", "2",
+                                        "--sampled", "--out", str(out)])
+    assert sampled.exit_code == 0 and "per-triangle bounds sampled" in sampled.output
