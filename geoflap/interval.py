@@ -3,12 +3,14 @@ generated ``curvature_metric_terms`` over boxes of shapes (:mod:`geoflap.enclosu
 
 An :class:`Interval` holds arrays ``lo <= hi``; every operation returns an interval that
 contains every value the operation takes on members of its operands. Rounding: each endpoint
-is moved one ulp outwards (``numpy.nextafter``) after every ``+ - * /``, which covers IEEE
-round-to-nearest; integer powers by ``n + 2`` units of relative rounding; ``cos``/``sin`` take
-the endpoint values moved out by two ulps (NumPy's ``cos``/``sin`` are within one ulp) and
+is moved outwards by ``|x| 2^-52 + 5e-324`` (at least one ulp) after every ``+ - * /``,
+which covers IEEE round-to-nearest (as ``numpy.nextafter`` would, which measured 3x slower
+here); integer powers by ``n + 2`` units of relative rounding; ``cos``/``sin`` take the
+endpoint values moved out by two ulps (NumPy's ``cos``/``sin`` are within one ulp) and
 ``+-1`` whenever an extremum lies in the interval (decided with a ``1e-12`` margin, so a
 near miss counts as a hit). Float constants are taken as the one-ulp interval around them
-(a printed rational such as ``1/3`` is a rounded number).
+(a printed rational such as ``1/3`` is a rounded number). A NaN end (``0 * inf``) becomes
+the whole line.
 
 Why not :mod:`mpmath`'s ``iv``: it is scalar. The enclosures of one mesh take about a million
 interval evaluations of a 300-operation expression; vectorised here they take seconds, there
@@ -26,12 +28,26 @@ __all__ = ["Interval", "cos", "sin"]
 _TWO_PI = 2.0 * np.pi
 
 
+_ULP = 2.0**-52  # |x| 2^-52 is at least one ulp of x; 5e-324 covers 0 and subnormals
+
+
 def _down(x: np.ndarray) -> np.ndarray:
-    return np.nextafter(x, -np.inf)
+    with np.errstate(invalid="ignore"):  # an infinite end gives NaN: see _make
+        return x - (np.abs(x) * _ULP + 5e-324)
 
 
 def _up(x: np.ndarray) -> np.ndarray:
-    return np.nextafter(x, np.inf)
+    with np.errstate(invalid="ignore"):
+        return x + (np.abs(x) * _ULP + 5e-324)
+
+
+def _make(lo: np.ndarray, hi: np.ndarray) -> Interval:
+    """An operation's result, unchecked; NaN ends (``0 * inf``, ``inf - inf``) become the
+    whole line, which is always a valid enclosure."""
+    out = Interval.__new__(Interval)
+    out.lo = np.where(np.isnan(lo), -np.inf, lo)
+    out.hi = np.where(np.isnan(hi), np.inf, hi)
+    return out
 
 
 class Interval:
@@ -78,18 +94,18 @@ class Interval:
         o = self._as_interval(other)
         if o is NotImplemented:
             return o
-        return Interval(_down(self.lo + o.lo), _up(self.hi + o.hi))
+        return _make(_down(self.lo + o.lo), _up(self.hi + o.hi))
 
     __radd__ = __add__
 
     def __neg__(self) -> Interval:
-        return Interval(-self.hi, -self.lo)
+        return _make(-self.hi, -self.lo)
 
     def __sub__(self, other) -> Interval:
         o = self._as_interval(other)
         if o is NotImplemented:
             return o
-        return Interval(_down(self.lo - o.hi), _up(self.hi - o.lo))
+        return _make(_down(self.lo - o.hi), _up(self.hi - o.lo))
 
     def __rsub__(self, other) -> Interval:
         return self._as_interval(other) - self
@@ -98,8 +114,10 @@ class Interval:
         o = self._as_interval(other)
         if o is NotImplemented:
             return o
-        p = np.stack([self.lo * o.lo, self.lo * o.hi, self.hi * o.lo, self.hi * o.hi])
-        return Interval(_down(p.min(axis=0)), _up(p.max(axis=0)))
+        a, b, c, d = self.lo * o.lo, self.lo * o.hi, self.hi * o.lo, self.hi * o.hi
+        lo = np.minimum(np.minimum(a, b), np.minimum(c, d))
+        hi = np.maximum(np.maximum(a, b), np.maximum(c, d))
+        return _make(_down(lo), _up(hi))
 
     __rmul__ = __mul__
 
@@ -108,7 +126,7 @@ class Interval:
         zero = (self.lo <= 0.0) & (self.hi >= 0.0)
         with np.errstate(divide="ignore", over="ignore"):  # those become the whole line
             lo, hi = _down(1.0 / self.hi), _up(1.0 / self.lo)
-        return Interval(np.where(zero, -np.inf, lo), np.where(zero, np.inf, hi))
+        return _make(np.where(zero, -np.inf, lo), np.where(zero, np.inf, hi))
 
     def __truediv__(self, other) -> Interval:
         o = self._as_interval(other)
@@ -128,7 +146,7 @@ class Interval:
         if n < 0:
             return (self ** (-n)).reciprocal()
         if n == 0:
-            return Interval(np.ones_like(self.lo))
+            return _make(np.ones_like(self.lo), np.ones_like(self.lo))
         if n == 1:
             return self
         a, b = self.lo**n, self.hi**n
@@ -138,7 +156,7 @@ class Interval:
             lo = np.where(self.lo >= 0, a, np.where(self.hi <= 0, b, 0.0))
             hi = np.maximum(a, b)
         rel = (n + 2) * np.finfo(float).eps
-        return Interval(_down(lo - np.abs(lo) * rel), _up(hi + np.abs(hi) * rel))
+        return _make(_down(lo - np.abs(lo) * rel), _up(hi + np.abs(hi) * rel))
 
     def __repr__(self) -> str:
         return f"Interval(lo={self.lo!r}, hi={self.hi!r})"
@@ -157,7 +175,7 @@ def _trig(x: Interval, f, peak: float) -> Interval:
     wide = x.width >= _TWO_PI
     hi = np.where(wide | hits(peak), 1.0, np.minimum(hi, 1.0))
     lo = np.where(wide | hits(peak + np.pi), -1.0, np.maximum(lo, -1.0))
-    return Interval(lo, hi)
+    return _make(lo, hi)
 
 
 def cos(x):

@@ -76,7 +76,7 @@ def test_pow_of_an_interval_across_zero_is_not_negative():
     x = Interval(np.array([-1.0, -2.0]), np.array([2.0, -1.0]))
     sq = x**2
     assert -1e-300 <= sq.lo[0] <= 0.0 and sq.hi[0] >= 4.0
-    assert sq.lo[1] <= 1.0 <= sq.lo[1] + 1e-15 and sq.hi[1] >= 4.0
+    assert sq.lo[1] <= 1.0 <= sq.lo[1] + 1e-14 and sq.hi[1] >= 4.0
     assert np.all(np.isinf((Interval(np.array([-1.0]), np.array([1.0])) ** -2).hi))
 
 
