@@ -80,6 +80,17 @@ def test_pow_of_an_interval_across_zero_is_not_negative():
     assert np.all(np.isinf((Interval(np.array([-1.0]), np.array([1.0])) ** -2).hi))
 
 
+def test_products_with_infinite_ends_stay_valid():
+    """0 * inf is NaN in floating point; the product's enclosure is then the whole line, and
+    the reciprocal of an interval around 0 is too."""
+    whole = Interval(np.array([-1.0]), np.array([1.0])).reciprocal()
+    assert whole.lo[0] == -np.inf and whole.hi[0] == np.inf
+    p = Interval(np.array([0.0]), np.array([2.0])) * whole
+    assert p.lo[0] == -np.inf and p.hi[0] == np.inf
+    s = whole - whole
+    assert s.lo[0] == -np.inf and s.hi[0] == np.inf
+
+
 def test_bad_intervals_are_named():
     with pytest.raises(ValueError, match="lo <= hi"):
         Interval(np.array([1.0]), np.array([0.0]))
