@@ -114,7 +114,8 @@ class Interval:
         o = self._as_interval(other)
         if o is NotImplemented:
             return o
-        a, b, c, d = self.lo * o.lo, self.lo * o.hi, self.hi * o.lo, self.hi * o.hi
+        with np.errstate(invalid="ignore"):  # 0 * inf: NaN, then the whole line (_make)
+            a, b, c, d = self.lo * o.lo, self.lo * o.hi, self.hi * o.lo, self.hi * o.hi
         lo = np.minimum(np.minimum(a, b), np.minimum(c, d))
         hi = np.maximum(np.maximum(a, b), np.maximum(c, d))
         return _make(_down(lo), _up(hi))
