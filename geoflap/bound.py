@@ -48,9 +48,11 @@ satisfy ``phi° <= 1`` exactly at the vertices, then the largest valid ``lambda`
 closed form), so solver tolerances cannot spoil it. ``Fbar_T`` and ``eta_T`` come, by
 default, from interval arithmetic (:func:`geoflap.mesh.triangle_enclosures`: the generated
 polynomial pieces of ``F`` and ``M/det M`` enclosed over ``split x split`` sub-boxes of each
-triangle with outward rounding, :mod:`geoflap.enclosure`), so the bound is a proof up to that
-last floating-point check and to the accuracy of the C library's ``cos`` and ``sin`` (within
-one ulp; the enclosures allow two). ``Bound.rigorous`` is then ``True``. For fields without an
+triangle with outward rounding, :mod:`geoflap.enclosure`), and the a posteriori check then
+runs in interval arithmetic too (``_Dual._interval_check``: the RT0 field's vertex values and
+divergence, the metric factor, proved to dominate ``(1 + eta_T) Q_T``, and ``lambda``), so the
+bound is a proof up to the accuracy of the C library's ``cos`` and ``sin`` (within one ulp;
+the enclosures allow two). ``Bound.rigorous`` is then ``True``. For fields without an
 enclosure, or with ``rigorous=False``, they are estimates: ``F`` and ``M`` sampled on a
 barycentric lattice in each triangle plus a margin for what lies between the samples (twice
 the linear-interpolation error bound ``max |d^T H d| / 6``, the Hessian term estimated by
@@ -98,7 +100,8 @@ import scipy.sparse as sp
 
 from geoflap.admissible import Polygon
 from geoflap.field import Field
-from geoflap.mesh import Mesh, triangle_bounds, triangle_enclosures
+from geoflap.interval import Interval
+from geoflap.mesh import Mesh, TriangleBounds, triangle_bounds, triangle_enclosures
 from geoflap.models import Model
 from geoflap.params import PAPER, LinkParams
 from geoflap.relax import Relaxation, Status, solve_cone
@@ -197,10 +200,14 @@ class _Dual:
         self.X0 = (sp.diags(C3[:, 0, 0]) @ self.Vx + sp.diags(C3[:, 0, 1]) @ self.Vy).tocsr()
         self.X1 = (sp.diags(C3[:, 1, 0]) @ self.Vx + sp.diags(C3[:, 1, 1]) @ self.Vy).tocsr()
         self.solver, self.options = solver, options
+        self.mesh, self.sign = mesh, sign
 
-    def bound(self, fbar: np.ndarray) -> tuple[float, bool, Status]:
+    def bound(self, fbar: np.ndarray, exact: TriangleBounds | None = None,
+              ) -> tuple[float, bool, Status]:
         """Verified upper bound ``1/lambda`` on ``sup integral_E F / Per_M(E)`` for any ``F <=
-        fbar`` (per triangle); ``(bound, verified, solver status)``."""
+        fbar`` (per triangle); ``(bound, verified, solver status)``. With ``exact`` (rigorous
+        per-triangle bounds) the a posteriori check runs in interval arithmetic too
+        (:meth:`_interval_check`)."""
         if np.max(fbar) <= 0:
             return 0.0, True, Status.OPTIMAL
         q = cp.Variable(self.div.shape[1], name="flux")
@@ -214,6 +221,9 @@ class _Dual:
         if status is Status.FAILED or q.value is None:
             return math.inf, False, status
         qv = np.asarray(q.value, dtype=float)
+        if exact is not None and exact.rigorous:
+            up, ok = self._interval_check(qv, fbar, exact)
+            return up, ok, status
         sx, sy = self.Vx @ qv, self.Vy @ qv
         cx = self.C3[:, 0, 0] * sx + self.C3[:, 0, 1] * sy
         cy = self.C3[:, 1, 0] * sx + self.C3[:, 1, 1] * sy
@@ -224,6 +234,56 @@ class _Dual:
         lam_lo = float(np.max(div[neg] / fbar[neg])) if np.any(neg) else -math.inf
         ok = lam_hi > 0 and lam_lo <= lam_hi and bool(np.all(div[zero] >= 0))
         return (1.0 / lam_hi if ok else math.inf), ok, status
+
+    def _interval_check(self, qv: np.ndarray, fbar: np.ndarray,
+                        tb: TriangleBounds) -> tuple[float, bool]:
+        """The a posteriori check with every rounding enclosed: the solver's fluxes ``qv``
+        (exact data) define the RT0 field; its vertex values and divergence, the metric
+        factor (``C`` scaled by ``1 + 1e-10``, proved to satisfy ``C^T C >= (1 + eta) Q_T``),
+        ``phi°`` at the vertices, the scale ``rho`` and ``lambda`` are all intervals, and the
+        bound ``1/lambda`` is rounded up."""
+        corners, te = self.mesh.corners, self.mesh.tri_edges
+        P = [[Interval(corners[:, j, k]) for k in (0, 1)] for j in range(3)]
+        e1 = [P[1][k] - P[0][k] for k in (0, 1)]
+        e2 = [P[2][k] - P[0][k] for k in (0, 1)]
+        signed = e1[0] * e2[1] - e1[1] * e2[0]  # twice the signed area
+        if not np.all((signed.lo > 0) | (signed.hi < 0)):
+            return math.inf, False
+        flip = signed.hi < 0
+        twice = Interval(np.where(flip, -signed.hi, signed.lo),
+                         np.where(flip, -signed.lo, signed.hi))  # twice the area
+        flux = self.sign * qv[te]  # (t, 3), exact: signs are +-1
+        div = 2.0 * (Interval(flux[:, 0]) + Interval(flux[:, 1]) + Interval(flux[:, 2])) / twice
+        C = tb.C * (1.0 + 1e-10)
+        c = [[Interval(C[:, a, b]) for b in (0, 1)] for a in (0, 1)]
+        s = Interval(np.ones_like(tb.eta)) + Interval(tb.eta)
+        Q = [[Interval(tb.Q_T[:, a, b]) for b in (0, 1)] for a in (0, 1)]
+        K11 = c[0][0] * c[0][0] + c[1][0] * c[1][0] - s * Q[0][0]
+        K12 = c[0][0] * c[0][1] + c[1][0] * c[1][1] - s * Q[0][1]
+        K22 = c[0][1] * c[0][1] + c[1][1] * c[1][1] - s * Q[1][1]
+        if not (np.all(K11.lo >= 0) and np.all(K22.lo >= 0)
+                and np.all((K11 * K22 - K12 * K12).lo >= 0)):
+            return math.inf, False
+        phi = 0.0
+        for j in range(3):
+            sigma = [Interval(np.zeros(te.shape[0]))] * 2
+            for i in range(3):
+                if i != j:
+                    w = Interval(flux[:, i]) / twice
+                    sigma = [sigma[k] + w * (P[j][k] - P[i][k]) for k in (0, 1)]
+            v = [c[a][0] * sigma[0] + c[a][1] * sigma[1] for a in (0, 1)]
+            norm2 = v[0] ** 2 + v[1] ** 2
+            phi = max(phi, float(np.max(np.sqrt(norm2.hi))) * (1.0 + 2.0**-51))
+        phi = max(phi, 1e-300)
+        div = div / phi  # now phi°(sigma) <= 1 on every triangle, proved
+        pos, neg, zero = fbar > 0, fbar < 0, fbar == 0
+        lam_hi = float(np.min((Interval(div.lo[pos]) / fbar[pos]).lo))
+        lam_lo = float(np.max((Interval(div.lo[neg]) / fbar[neg]).hi)) if np.any(neg) \
+            else -math.inf
+        ok = lam_hi > 0 and lam_lo <= lam_hi and bool(np.all(div.lo[zero] >= 0))
+        if not ok:
+            return math.inf, False
+        return float((Interval(np.array(1.0)) / lam_hi).hi), True
 
 
 def certified_bound(source: str | Model | Field = "flapper4", polygon: Polygon | None = None,
@@ -262,7 +322,7 @@ def certified_bound(source: str | Model | Field = "flapper4", polygon: Polygon |
     dual = _Dual(mesh, tb.C, rel.solver, rel.solver_options)
     upper, lower, verified, best = {}, {}, True, None
     for d, fbar in ((1, tb.f_pos), (-1, tb.f_neg)):
-        up, ok, _ = dual.bound(fbar)
+        up, ok, _ = dual.bound(fbar, tb)
         upper[d] = up
         verified = verified and ok
         lam, region = rel.threshold(d)

@@ -247,13 +247,17 @@ def _max_bound(values: np.ndarray, triples: np.ndarray) -> np.ndarray:
 @dataclass(frozen=True)
 class TriangleBounds:
     """Per triangle: upper bounds of ``F`` and ``-F``, the metric factor ``C`` with ``C^T C >=
-    M/det M`` on the triangle, the oscillation of ``F`` and the metric's relative variation."""
+    M/det M`` on the triangle, the oscillation of ``F`` and the metric's relative variation
+    ``eta`` with ``M/det M <= (1 + eta) Q_T`` (``Q_T = M_T/det M_T`` at the centroid);
+    ``rigorous``: all of it by interval arithmetic."""
 
     f_pos: np.ndarray
     f_neg: np.ndarray
     C: np.ndarray
     osc: np.ndarray
     eta: np.ndarray
+    Q_T: np.ndarray
+    rigorous: bool = False
 
 
 _CHUNK = 1 << 17  # boxes per enclosure call
@@ -332,9 +336,9 @@ def triangle_enclosures(mesh: Mesh, field: Field, split: int = 8,
     osc = f_pos + f_neg
     if not metric:
         eye = np.broadcast_to(np.eye(2), Qc.shape).copy()
-        return TriangleBounds(f_pos, f_neg, eye, osc, eta)
+        return TriangleBounds(f_pos, f_neg, eye, osc, eta, eye, True)
     C = np.sqrt(1.0 + eta)[:, None, None] * spd_sqrt(Qc)
-    return TriangleBounds(f_pos, f_neg, C, osc, eta)
+    return TriangleBounds(f_pos, f_neg, C, osc, eta, Qc, True)
 
 
 def triangle_bounds(mesh: Mesh, field: Field, sub: int = 4) -> TriangleBounds:
@@ -349,7 +353,7 @@ def triangle_bounds(mesh: Mesh, field: Field, sub: int = 4) -> TriangleBounds:
     Qc = Mc / np.linalg.det(Mc)[:, None, None]
     if field.metric is None:
         eye = np.broadcast_to(np.eye(2), Qc.shape).copy()
-        return TriangleBounds(f_pos, f_neg, eye, osc, np.zeros(osc.shape))
+        return TriangleBounds(f_pos, f_neg, eye, osc, np.zeros(osc.shape), eye)
     Ms = field.M(pts)
     Qs = Ms / np.linalg.det(Ms)[..., None, None]
     w, V = np.linalg.eigh(Qc)
@@ -361,4 +365,4 @@ def triangle_bounds(mesh: Mesh, field: Field, sub: int = 4) -> TriangleBounds:
     top = np.linalg.eigvalsh(rel)[..., -1].max(axis=1)
     eta = np.maximum(top + err - 1.0, 0.0)
     C = np.sqrt(1.0 + eta)[:, None, None] * spd_sqrt(Qc)
-    return TriangleBounds(f_pos, f_neg, C, osc, eta)
+    return TriangleBounds(f_pos, f_neg, C, osc, eta, Qc)

@@ -159,3 +159,23 @@ def test_certified_bound_says_whether_it_is_rigorous():
     assert not certified_bound(relaxation=crel).rigorous
     with pytest.raises(ValueError, match="needs an interval enclosure of the field 'F = 1'"):
         certified_bound(relaxation=crel, rigorous=True)
+
+
+def test_interval_check_of_the_dual_agrees_with_the_float_check():
+    """The a posteriori check in interval arithmetic gives the float check's bound, rounded
+    up by at most 1e-8 relative, and refuses a metric factor that is too small."""
+    from dataclasses import replace
+
+    from geoflap.bound import _Dual
+
+    rel = Relaxation("flapper4", None, 9, refine=0)
+    tb = triangle_enclosures(rel.mesh, rel.field, 4)
+    dual = _Dual(rel.mesh, tb.C, rel.solver, rel.solver_options)
+    plain, ok_plain, _ = dual.bound(tb.f_pos)
+    proved, ok_proved, _ = dual.bound(tb.f_pos, tb)
+    assert ok_plain and ok_proved
+    assert plain <= proved <= plain * (1 + 1e-8)
+    small = replace(tb, C=0.9 * tb.C)
+    up, ok, _ = _Dual(rel.mesh, small.C, rel.solver, rel.solver_options).bound(small.f_pos,
+                                                                               small)
+    assert not ok and up == np.inf
