@@ -68,9 +68,9 @@ estimates, ``sub = 4``; times: relaxation and sampled bound, then the rigorous b
 
     grid refine  tol  triangles     P1  stroke D/L  sampled E/D >=  rigorous E/D >=  time s
       25    4   0.05      8564  0.21218     0.21711  0.25457  15.43   0.25823  15.00   3 + 13
-      49    4   0.05     12182  0.21260     0.21702  0.24606  16.52   0.24862  16.18   6 + 21
-      73    4   0.05     15212  0.21290     0.21705  0.24308  16.92   0.24530  16.62   9 + 28
-      49    6   0.02     61935  0.21545     0.21725  0.22839  19.17   0.22927  19.02  62 + 172
+      49    4   0.05     12182  0.21260     0.21702  0.24606  16.52   0.24862  16.18   6 + 20
+      73    4   0.05     15212  0.21290     0.21705  0.24308  16.92   0.24530  16.62   8 + 27
+      49    6   0.02     61935  0.21545     0.21725  0.22839  19.17   0.22927  19.02  56 + 141
 
 So, proved: ``0.2173 <= Lambda <= 0.2293``, and the least effort per distance at ``U = 1``
 lies in ``[19.02, 21.19]`` (the best stroke's ``E/D``). The sampled estimates, the figure
