@@ -263,6 +263,12 @@ class TriangleBounds:
 _CHUNK = 1 << 17  # boxes per enclosure call
 
 
+def _centroid_metric(mesh: Mesh, field: Field) -> np.ndarray:
+    """``Q_T = M_T / det M_T`` at every centroid, (t, 2, 2)."""
+    Mc = field.M(mesh.centroids)
+    return Mc / np.linalg.det(Mc)[:, None, None]
+
+
 def _sub_boxes(corners: np.ndarray, split: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """The ``split x split`` sub-boxes ``(t, s, 2)`` (lower, upper corners) of each triangle's
     bounding box, and which of them meet the triangle ``(t, s)`` (a sub-box is left out when
@@ -318,8 +324,7 @@ def triangle_enclosures(mesh: Mesh, field: Field, split: int = 8,
                          f"triangle_bounds (sampled estimates) instead")
     split = check_int(split, "split", 1)
     max_split = check_int(max_split, "max_split", split)
-    Mc = field.M(mesh.centroids)
-    Qc = Mc / np.linalg.det(Mc)[:, None, None]
+    Qc = _centroid_metric(mesh, field)
     metric = field.metric is not None
     t = mesh.triangles.shape[0]
     f_pos, f_neg, eta = np.full(t, np.inf), np.full(t, np.inf), np.full(t, np.inf)
@@ -349,8 +354,7 @@ def triangle_bounds(mesh: Mesh, field: Field, sub: int = 4) -> TriangleBounds:
     F = field.F(pts)
     f_pos, f_neg = _max_bound(F, triples), _max_bound(-F, triples)
     osc = f_pos + f_neg
-    Mc = field.M(mesh.centroids)
-    Qc = Mc / np.linalg.det(Mc)[:, None, None]
+    Qc = _centroid_metric(mesh, field)
     if field.metric is None:
         eye = np.broadcast_to(np.eye(2), Qc.shape).copy()
         return TriangleBounds(f_pos, f_neg, eye, osc, np.zeros(osc.shape), eye)

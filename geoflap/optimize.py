@@ -617,7 +617,7 @@ def _optimize_stroke(
         if pre.status is not Status.SOLVER_FAILURE:
             q, grown = np.array(pre.stroke.samples), pre.iterations
             ev = _evaluate(problem, q)
-    pull = 0.5  # fraction of the trust region's reach in D the distance step aims for
+    pull = 0.5  # fraction of the QP's reach in D (see _reach) the distance step aims for
     sigma = 0.0  # l1 penalty weight of the distance merit; kept above 1.5 |y_D|
     qp = _QP(n, G)
     rho = float(trust_radius)
@@ -642,7 +642,7 @@ def _optimize_stroke(
             row = ev.grad_D
             # move towards D0 only part of the way the feasible set reaches (composite
             # step): the row is then always attainable
-            down, up = _reach(ev.grad_D.reshape(n, 2), G, (h[None, :] - q @ G.T), rho)
+            down, up = _reach(ev.grad_D.reshape(n, 2), G, poly_up.reshape(n, -1), rho)
             lo_row = up_row = float(np.clip(problem.distance - ev.D, -pull * down, pull * up))
         else:
             p, sd = problem.power, sign * ev.D
@@ -682,7 +682,8 @@ def _optimize_stroke(
                 status = Status.SOLVER_FAILURE
                 break
             if problem.objective == "distance" and "infeasible" in res.status:
-                # nodes on the polygon cannot all move along grad D: aim for less of D0 - D
+                # the row is attainable by construction; OSQP can still call it infeasible
+                # at the edge of its tolerance: aim for less of D0 - D
                 pull *= 0.25
             else:
                 rho *= 0.25  # a smaller trust region is an easier, better-scaled QP
