@@ -101,7 +101,7 @@ def _function(
     arg_names = ", ".join(str(a) for a in args)
     lines = [f"def {name}({arg_names}):", f'    """{doc}"""']
     lines.append(f"    {arg_names}, = _as_arrays({arg_names})")
-    lines.append(f"    _shape = np.broadcast_shapes({', '.join(f'{a}.shape' for a in args)})")
+    lines.append(f"    _shape = np.broadcast_shapes({', '.join(f'np.shape({a})' for a in args)})")
     used = set().union(*(e.free_symbols for e in flat)) if flat else set()
     if base_angles is not None and used & {C1, S1, C2, S2}:
         arg2 = "0.5 * theta2" if base_angles else "theta2"
@@ -327,7 +327,10 @@ def module_text(spec: ModelSpec, frame: str) -> str:
         f"GROUP_ROWS = {spec.frames[frame][1]!r}\nN_LINKS = {n}\n"
         f"POINTS = {tuple(spec.points)!r}\nSOURCE_SHA256 = {source_hash()!r}\n\n\n"
         "def _as_arrays(*args):\n"
-        "    return tuple(np.asarray(a, dtype=float) for a in args)\n\n\n"
+        '    """Arrays, except that scalars become Python floats: the many subexpressions in\n'
+        "    the parameters alone then cost a float operation each, not a NumPy call.\"\"\"\n"
+        "    out = tuple(np.asarray(a, dtype=float) for a in args)\n"
+        "    return tuple(float(a) if a.ndim == 0 else a for a in out)\n\n\n"
     )
     return header + "\n\n".join(parts)
 

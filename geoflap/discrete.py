@@ -47,13 +47,26 @@ class Residuals:
         jac = np.zeros((n, 2, n, 2))
         k = np.arange(n)
         for j, off in enumerate((-1, 0, 1)):
-            # += (not =): for n <= 2 two offsets land on the same column block
-            np.add.at(jac, (k, slice(None), (k + off) % n), self.blocks[:, j])
+            if n >= 3:  # the three column blocks of a row block are distinct
+                jac[k, :, (k + off) % n] = self.blocks[:, j]
+            else:
+                np.add.at(jac, (k, slice(None), (k + off) % n), self.blocks[:, j])
         return jac.reshape(2 * n, 2 * n)
 
 
+def _next(x: np.ndarray) -> np.ndarray:
+    """``x`` shifted one node back along axis 0 (periodic): row ``k`` holds ``x[k + 1]``
+    (``np.roll(x, -1, axis=0)``, without its overhead on these small arrays)."""
+    return np.concatenate((x[1:], x[:1]))
+
+
+def _prev(x: np.ndarray) -> np.ndarray:
+    """Row ``k`` holds ``x[k - 1]`` (periodic; ``np.roll(x, 1, axis=0)``)."""
+    return np.concatenate((x[-1:], x[:-1]))
+
+
 def _steps(q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    nxt = np.roll(q, -1, axis=0)
+    nxt = _next(q)
     return nxt - q, 0.5 * (q + nxt)
 
 
@@ -69,7 +82,7 @@ def _torque_residuals(red, delta: np.ndarray, h: float) -> Residuals:
     n = delta.shape[0]
     M, dM, ddM = red.M, red.dM, red.ddM
     d1, d2 = discrete_lagrangian_derivatives(M, dM, delta, h)
-    tau = -(np.roll(d2, 1, axis=0) + d1) / h
+    tau = -(_prev(d2) + d1) / h
     # derivatives of P and Q of each step with respect to its start a and end b
     half_dM_delta = 0.5 * np.einsum("kjip,kp->kij", dM, delta)  # (1/2) d_j M_ip Delta_p
     dP_db = (M + half_dM_delta) / h
@@ -81,8 +94,8 @@ def _torque_residuals(red, delta: np.ndarray, h: float) -> Residuals:
     dD1_da, dD1_db = -dP_da + dQ_da, -dP_db + dQ_db
     dD2_da, dD2_db = dP_da + dQ_da, dP_db + dQ_db
     blocks = np.empty((n, 3, 2, 2))
-    blocks[:, 0] = -np.roll(dD2_da, 1, axis=0) / h  # d tau_k / d q_{k-1}
-    blocks[:, 1] = -(np.roll(dD2_db, 1, axis=0) + dD1_da) / h
+    blocks[:, 0] = -_prev(dD2_da) / h  # d tau_k / d q_{k-1}
+    blocks[:, 1] = -(_prev(dD2_db) + dD1_da) / h
     blocks[:, 2] = -dD1_db / h
     s = np.sqrt(h)
     return Residuals((s * tau).ravel(), s * blocks)
@@ -106,7 +119,7 @@ def _energy(M, dM, delta, h):
     E = float(np.einsum("ki,ki->", delta, Md)) / h
     quad = 0.5 * np.einsum("kp,kjpq,kq->kj", delta, dM, delta) / h
     # step k contributes -2 M Delta / h + quad to q_k and +2 M Delta / h + quad to q_{k+1}
-    grad = (-2.0 * Md / h + quad) + np.roll(2.0 * Md / h + quad, 1, axis=0)
+    grad = (-2.0 * Md / h + quad) + _prev(2.0 * Md / h + quad)
     L = np.linalg.cholesky(M)
     Lt = np.swapaxes(L, -1, -2) / np.sqrt(h)
     r = np.einsum("kij,kj->ki", Lt, delta).ravel()
@@ -149,8 +162,8 @@ def cost_hessian(
         res = _torque_residuals(red, delta, h)
         J = res.dense_jacobian()
         r = res.r.reshape(n, 2)
-        alpha = np.roll(r, -1, axis=0) - r
-        beta = np.roll(r, -1, axis=0) + r
+        alpha = _next(r) - r
+        beta = _next(r) + r
         h_md = (np.einsum("kjpq,kq->kjp", dM, alpha)
                 + 0.5 * np.einsum("ki,kjipq,kq->kjp", beta, ddM, delta)) / h
         h_mm = (np.einsum("kp,kjlpq,kq->kjl", alpha, ddM, delta)
@@ -184,12 +197,22 @@ def _scatter(blk: np.ndarray) -> np.ndarray:
     """Per-step 4x4 Hessian blocks ``(N, end row, end col, 2, 2)`` over the step's two ends
     ``(q_k, q_{k+1})``, summed into the dense (2N, 2N) matrix over the nodes."""
     n = blk.shape[0]
-    node = np.stack([np.arange(n), (np.arange(n) + 1) % n], axis=1)  # (step, end)
-    rows = (2 * node[:, :, None] + np.arange(2)).reshape(n, 4)  # (step, 4)
-    hess = np.zeros((2 * n, 2 * n))
-    np.add.at(hess, (rows[:, :, None], rows[:, None, :]),
-              blk.transpose(0, 1, 3, 2, 4).reshape(n, 4, 4))
-    return hess
+    if n < 3:  # the blocks of different steps coincide: accumulate
+        node = np.stack([np.arange(n), (np.arange(n) + 1) % n], axis=1)  # (step, end)
+        rows = (2 * node[:, :, None] + np.arange(2)).reshape(n, 4)  # (step, 4)
+        hess = np.zeros((2 * n, 2 * n))
+        np.add.at(hess, (rows[:, :, None], rows[:, None, :]),
+                  blk.transpose(0, 1, 3, 2, 4).reshape(n, 4, 4))
+        return hess
+    # node k is the start of step k and the end of step k - 1: the diagonal block sums two
+    # steps, the off-diagonal ones belong to one step each
+    k = np.arange(n)
+    k1 = (k + 1) % n
+    hess = np.zeros((n, 2, n, 2))
+    hess[k, :, k] = blk[:, 0, 0] + _prev(blk[:, 1, 1])
+    hess[k, :, k1] = blk[:, 0, 1]
+    hess[k1, :, k] = blk[:, 1, 0]
+    return hess.reshape(2 * n, 2 * n)
 
 
 def displacement(
@@ -218,7 +241,7 @@ def displacement(
     D = -float(np.einsum("ki,ki->", A, delta))
     half = 0.5 * np.einsum("kji,ki->kj", dA, delta)
     # d/dq_k of -A(qbar_k).Delta_k - A(qbar_{k-1}).Delta_{k-1}
-    grad = -(half - A) - np.roll(half + A, 1, axis=0)
+    grad = -(half - A) - _prev(half + A)
     if not hessian:
         return D, grad.ravel()
     n = q.shape[0]
@@ -231,18 +254,61 @@ def displacement(
     return D, grad.ravel(), _scatter(blk)
 
 
-def second_order(
+def cost_and_displacement(
     model: str | Model, q: np.ndarray, period: float, params: LinkParams = PAPER,
     cost: str = "torque",
+) -> tuple[float, float]:
+    """``(C, D)`` without derivatives: the cost (``"torque"``: ``W = h sum |tau_k|^2``;
+    ``"energy"``: ``E``) at period ``period`` and the displacement, the same numbers as
+    :func:`cost_hessian` and :func:`displacement` at a fraction of their cost (the
+    optimiser's trial points need no more)."""
+    C, D, _ = values_and_reduction(model, q, period, params, cost)
+    return C, D
+
+
+def values_and_reduction(
+    model: str | Model, q: np.ndarray, period: float, params: LinkParams = PAPER,
+    cost: str = "torque",
+) -> tuple[float, float, Reduced | None]:
+    """:func:`cost_and_displacement` and the order-1 :class:`Reduced` it evaluated at the
+    midpoints, which :func:`second_order` extends if the point is kept (``None`` when the
+    forward frame is not the default abelian one)."""
+    if cost not in ("torque", "energy"):
+        raise ValueError(f"cost must be 'torque' or 'energy', got {cost!r}")
+    m, default = resolve_frame(model)
+    forward, row = m.forward_frame()
+    n = q.shape[0]
+    h = period / n
+    delta, mid = _steps(q)
+    shared = forward is default and forward.abelian
+    red = reduce(m, mid, params, forward if shared else None, order=1)
+    if cost == "torque":
+        d1, d2 = discrete_lagrangian_derivatives(red.M, red.dM, delta, h)
+        tau = (_prev(d2) + d1) / h
+        C = h * float(np.einsum("ki,ki->", tau, tau))
+    else:
+        C = float(np.einsum("ki,kip,kp->", delta, red.M, delta)) / h
+    if shared:
+        D = -float(np.einsum("ki,ki->", red.A[:, row, :], delta))
+    else:
+        D = displacement(m, q, params)[0]
+    return C, D, red if shared else None
+
+
+def second_order(
+    model: str | Model, q: np.ndarray, period: float, params: LinkParams = PAPER,
+    cost: str = "torque", lower: Reduced | None = None,
 ) -> tuple[float, np.ndarray, np.ndarray, float, np.ndarray, np.ndarray]:
     """``(C, grad C, Hess C, D, grad D, Hess D)``: :func:`cost_hessian` and
     :func:`displacement` with ``hessian=True``, from one evaluation of the blocks when the
-    forward frame is the model's default, abelian one (the flapper's)."""
+    forward frame is the model's default, abelian one (the flapper's). ``lower``: the
+    order-1 reduction of :func:`values_and_reduction` at the same ``q``, extended rather
+    than recomputed."""
     m, default = resolve_frame(model)
     forward, _ = m.forward_frame()
     red = None
     if forward is default and forward.abelian:
-        red = reduce(m, _steps(q)[1], params, forward, order=3)
+        red = reduce(m, _steps(q)[1], params, forward, order=3, lower=lower)
     C, grad_C, hess_C = cost_hessian(m, q, period, params, cost, reduced=red)
     D, grad_D, hess_D = displacement(m, q, params, hessian=True, reduced=red)
     return C, grad_C, hess_C, D, grad_D, hess_D
@@ -299,8 +365,8 @@ def _holonomy_displacement(A, dA, delta, rows, row):
     D = float(g[comp, 2])
     # dg/dxi_k,c = prefix[k] dmat[k, c] suffix[k+1]; we need entry (comp, 2)
     dg = np.einsum("ka,kcab,kb->kc", prefix[:-1, comp, :], dmat, suffix[1:, :, 2])
-    grad = np.einsum("kc,kcj->kj", dg, dxi_dq[:, 0]) + np.roll(
-        np.einsum("kc,kcj->kj", dg, dxi_dq[:, 1]), 1, axis=0)
+    grad = np.einsum("kc,kcj->kj", dg, dxi_dq[:, 0]) + _prev(
+        np.einsum("kc,kcj->kj", dg, dxi_dq[:, 1]))
     return D, grad.ravel()
 
 

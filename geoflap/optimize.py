@@ -15,39 +15,44 @@ Objectives (``C`` is the cost: torque effort ``W`` or energy ``E``; ``D`` the di
 * ``distance``  least ``C`` at period ``T`` with ``D = D0``.
 
 All ratios are ``f = C / (s D)^p`` (``s`` the stroke direction, ``p = 1, 4`` or ``2``). Each
-SCP iteration solves
+SCP iteration solves a QP of :mod:`geoflap.subproblem`,
 
-    min_d  1/2 d^T H d + (grad f)^T d
-    s.t.   G (q_k + d_k) <= h  (every node),  |d|_inf <= rho,  s(D + grad D . d) >= sD/2
+    min_d  1/2 d^T H d + c^T d
+    s.t.   G (q_k + d_k) <= h  (every node),  |d|_inf <= rho,  one row in grad D,
 
-with ``grad f = (grad C - f p (sD)^{p-1} s grad D) / (sD)^p`` (the Dinkelbach linearisation)
-and ``H = f Hess(log f)``: a model of ``log f`` kept in the units of ``f`` (the same Newton
-steps near a minimum, a better model while ``f`` falls through orders of magnitude). For
-``distance`` the last row is the equality ``D + grad D . d = D0``, moved towards ``D0`` by at
-most half of what the QP's feasible set reaches (:func:`_reach`, exact: the row is always
-attainable), and ``H`` the Hessian of the Lagrangian ``C + y D``; each trial point is put
-back on ``D = D0`` (:func:`_restore_distance`), a start that swims the other way is run
-backwards in time, and one short of ``D0`` is first grown by the speed objective.
-Second derivatives are exact (:func:`geoflap.discrete.cost_hessian`, and ``D`` for abelian
-frames; for SE(2) frames ``Hess D`` is a difference of its exact gradient), made positive
-semidefinite on the active face by :func:`_convexify`.
+with exact second derivatives (:func:`geoflap.discrete.second_order`; for SE(2) frames
+``Hess D`` is a difference of its exact gradient).
 
-Each QP: OSQP (loose tolerance, one problem per run updated in place: fixed sparsity, warm
-start) finds the active set, and :func:`_refine` solves the KKT system of that face exactly
-(a primal-dual active-set iteration), truncating the Newton step to the trust region; the
-last active set is tried first, and a tightly configured OSQP problem takes the QPs the fast
-one leaves unsolved (:class:`_QP`). Steps are accepted on the true objective (``log f``, or
-``C + sigma |D - D0|``) with a trust-region ratio test; a rejected step is first backtracked
-(``t = 1/2, 1/4``, which stays admissible since the polygon is convex) before a new QP is
-paid for. Convergence: a predicted decrease below ``tol`` and a first-order residual (NNLS
-over the active normals) below ``kkt_tol``.
+* Ratios (:func:`_optimize_ratio`): a damped Newton SCP on ``log f``, ``c = grad log f``
+  (the Dinkelbach linearisation ``(grad C - f p (sD)^{p-1} s grad D) / (sD)^p``, over ``f``)
+  and ``H = Hess log f + lambda S`` with Marquardt's diagonal ``S``; the model of ``log f``
+  rather than ``f`` because ``f`` falls through orders of magnitude while the stroke grows
+  (it scales like a power of the stroke's size). ``lambda`` is the trust-region parameter
+  (Levenberg-Marquardt), ``rho`` only caps a node's move (``max_step``), and the row is
+  ``s(D + grad D . d) >= sD/2``. The Hessian is not convexified: ``lambda`` rises until
+  ``H`` is positive definite on the active face, so as ``lambda -> 0`` the steps are
+  Newton's. Each QP is solved exactly by the node-face active-set iteration
+  (:func:`geoflap.subproblem.face_step`) warm-started from the last step's active set,
+  with one OSQP problem per run (fixed sparsity, updated in place, warm-started) finding
+  the active set when that does not settle (:meth:`NodeQP.solve_on_faces`).
+* ``distance`` (:func:`_optimize_distance`): a box trust region ``rho`` on the Lagrangian
+  ``C + y D``, made convex (:func:`geoflap.subproblem.convexify`); the row is the equality
+  ``D + grad D . d = D0``, moved towards ``D0`` by at most half of what the QP's feasible
+  set reaches (:func:`_reach`, exact: the row is always attainable); each trial point is put
+  back on ``D = D0`` (:func:`_restore_distance`), a start that swims the other way is run
+  backwards in time, and one short of ``D0`` is first grown by the speed objective. Each
+  QP: OSQP finds the active set and :func:`geoflap.subproblem.refine` solves that face's
+  KKT system exactly (:meth:`NodeQP.solve`).
+
+Steps are accepted on the true objective (``log f``, or ``C + sigma |D - D0|``) with a
+trust-region ratio test. Convergence: a predicted decrease below ``tol`` and a first-order
+residual (NNLS over the active normals) below ``kkt_tol``.
 """
 
 from __future__ import annotations
 
 import contextlib
 import enum
-import functools
 import io
 import sys
 import threading
@@ -55,8 +60,6 @@ import time
 from dataclasses import dataclass, field, replace
 
 import numpy as np
-import osqp
-import scipy.sparse as sparse
 from scipy.optimize import nnls
 from threadpoolctl import threadpool_limits
 
@@ -66,6 +69,12 @@ from geoflap.efficiency import evaluate
 from geoflap.models import get_model
 from geoflap.params import PAPER, LinkParams
 from geoflap.stroke import Stroke
+from geoflap.subproblem import (
+    Indefinite,
+    NodeQP,
+    convexify,
+    decrease,
+)
 
 OBJECTIVES = ("paper", "speed", "distance")
 COSTS = ("torque", "energy")
@@ -168,199 +177,6 @@ class OptimizeResult:
     message: str = ""
 
 
-@functools.lru_cache(maxsize=16)
-def _pattern(n: int, offsets: int) -> sparse.csc_matrix:
-    """Upper-triangular mask of 2x2 blocks within ``offsets`` (periodically) of the diagonal
-    (cached: read-only)."""
-    rows, cols = [], []
-    for k in range(n):
-        for off in range(-offsets, offsets + 1):
-            c = (k + off) % n
-            for a in range(2):
-                for b in range(2):
-                    i, j = 2 * k + a, 2 * c + b
-                    if i <= j:
-                        rows.append(i)
-                        cols.append(j)
-    m = sparse.coo_matrix((np.ones(len(rows)), (rows, cols)), shape=(2 * n, 2 * n)).tocsc()
-    m.sum_duplicates()
-    m.data[:] = 1.0
-    m.sort_indices()
-    return m
-
-
-class _QP:
-    """One OSQP problem reused across SCP iterations (fixed sparsity, warm-started).
-
-    Rows of ``A``: the trust-region box (identity, 2N), the polygon at every node
-    (block-diagonal ``G``), and one dense row (``grad D``).
-    """
-
-    def __init__(self, n: int, G: np.ndarray):
-        # the model Hessian is dense (rank-one terms of the ratio, the convexification): the
-        # pattern is the full upper triangle (fixed for the whole run)
-        self.pattern = _pattern(n, n)
-        self.p_rows = self.pattern.indices
-        self.p_cols = np.repeat(np.arange(2 * n), np.diff(self.pattern.indptr))
-        parts = [sparse.identity(2 * n), sparse.block_diag([sparse.csr_matrix(G)] * n),
-                 sparse.csr_matrix(np.ones((1, 2 * n)))]
-        self.A = sparse.vstack(parts).tocsc()
-        self.A.sort_indices()
-        last = self.A.shape[0] - 1
-        self.row_slots = np.nonzero(self.A.indices == last)[0]  # one per column, in order
-        self.dense = self.A.toarray()  # every row, for the exact refinement
-        self.n_box = 2 * n
-        self.polish = False
-        self.last: np.ndarray | None = None  # multipliers of the last QP (its active set)
-        self._solvers: dict[str, osqp.OSQP] = {}
-
-    #: ADMM settings, tried in order. OSQP's job here is the active set: :func:`_refine`
-    #: then computes the step exactly, so a loose tolerance does. ``fast``: no Ruiz
-    #: equilibration (on these QPs, whose Hessian spans ~12 decades, it makes ADMM 2.5x
-    #: slower), tolerance 1e-4 and a capped iteration count; ``robust``: OSQP's defaults at
-    #: a tight tolerance, for the few QPs the first leaves unsolved. OSQP's own polishing
-    #: stays on (its active set guess is better than the raw ADMM iterate's) whenever some
-    #: constraint was active at the last QP; with none, it would only print a notice.
-    SETTINGS = {
-        "fast": dict(scaling=0, rho=1.0, eps_abs=1e-4, eps_rel=1e-4, max_iter=4000),
-        "robust": dict(eps_abs=1e-8, eps_rel=1e-8, max_iter=40000),
-    }
-
-    def _run(self, name: str, px, c, lower, upper):
-        solver = self._solvers.get(name)
-        if solver is None:
-            P = sparse.csc_matrix((px, self.pattern.indices, self.pattern.indptr),
-                                  shape=self.pattern.shape)
-            solver = self._solvers[name] = osqp.OSQP()
-            solver.setup(P, c, self.A, lower, upper, verbose=False, polishing=self.polish,
-                         warm_starting=True, adaptive_rho=True, **self.SETTINGS[name])
-        else:
-            solver.update(Px=px, q=c, l=lower, u=upper, Ax=self.A.data)
-            solver.update_settings(polishing=self.polish)
-        return solver.solve(raise_error=False)  # failures become a Status
-
-    def solve(self, H: np.ndarray, c: np.ndarray, lower: np.ndarray, upper: np.ndarray,
-              row: np.ndarray, truncate: bool = True) -> _Step:
-        """Solve the QP: OSQP finds the active set, :func:`_refine` then solves for the
-        step on it exactly. The robust settings are used when the fast ones fail, or return
-        a step that cannot be refined and that the model rates worse than no step.
-        ``truncate``: see :func:`_refine` (False for the distance objective's equality)."""
-        self.dense[-1] = row
-        if self.last is not None:
-            # the active set rarely changes between iterations: try the last one first
-            step = _refine(H, c, self.dense, lower, upper, self.last, self.n_box, rounds=2,
-                           truncate=truncate)
-            if step is not None:
-                self.last = step.y
-                return step
-        px = H[self.p_rows, self.p_cols]
-        self.A.data[self.row_slots] = row
-        for name in ("fast", "robust"):
-            res = self._run(name, px, c, lower, upper)
-            if res.info.status_val not in (1, 2):  # solved, solved inaccurate
-                step = _Step(res.x, res.y, str(res.info.status), False)
-            else:
-                step = _refine(H, c, self.dense, lower, upper, res.y, self.n_box,
-                               truncate=truncate)
-                if step is not None and "truncated" in step.status:
-                    # far from the optimum the box-constrained QP step can beat the scaled
-                    # Newton step by far: then keep it (a small gain can be OSQP's own
-                    # constraint violation, which the projection would undo)
-                    if _decrease(H, c, res.x) > 1.25 * _decrease(H, c, step.x):
-                        step = _Step(res.x, res.y, str(res.info.status), True)
-                if step is None:
-                    step = _Step(res.x, res.y, str(res.info.status), True)
-                    if not _decrease(H, c, res.x) > 0 and np.any(res.x):
-                        step = _Step(res.x, res.y, "inaccurate: no model decrease", False)
-            if step.ok:
-                break
-        self.polish = bool(np.any(np.abs(step.y) > 0))
-        self.last = step.y if step.ok else None
-        return step
-
-
-def _decrease(H: np.ndarray, c: np.ndarray, d: np.ndarray) -> float:
-    """The decrease ``-(1/2 d^T H d + c^T d)`` the quadratic model predicts for step ``d``."""
-    return -float(0.5 * d @ (H @ d) + c @ d)
-
-
-@dataclass(frozen=True)
-class _Step:
-    """A QP solution: step ``x``, multipliers ``y`` (OSQP's sign convention: ``H x + c + A^T
-    y = 0``), the solver's status text and whether it is usable."""
-
-    x: np.ndarray
-    y: np.ndarray
-    status: str
-    ok: bool
-
-
-def _refine(H: np.ndarray, c: np.ndarray, A: np.ndarray, lower: np.ndarray,
-            upper: np.ndarray, y: np.ndarray, n_box: int, rounds: int = 8,
-            truncate: bool = True) -> _Step | None:
-    """Newton's step on the active face OSQP found, truncated to the trust region; ``None``
-    if the face does not settle within ``rounds``.
-
-    The rows after the first ``n_box`` (the box) in the active set ``E`` are held at their
-    bounds ``b``: ``[[H, E^T], [E, 0]] [d; lam] = [-c; b]`` is solved densely; rows that
-    ``d`` violates join the set at the violated bound, rows whose multiplier has the wrong
-    sign (upper: ``< 0``, lower: ``> 0``; equalities keep any sign) leave it (a primal-dual
-    active-set iteration). Without ``truncate`` (an equality row, which a scaled step would
-    leave) the box rows take part in that iteration like the others; with it, the settled
-    ``d`` is scaled by ``t = min(1, rho/|d|_inf)`` into the box instead: ``t d`` keeps every
-    other row (``0`` and ``d`` satisfy them) and, the model being convex, decreases it
-    monotonically in ``t``. So the step is exact along the face, where ADMM, at a tolerance
-    it can reach quickly, does not resolve the small gradient the tail of the SCP consists
-    of.
-    """
-    n = H.shape[0]
-    equality = lower == upper
-    ymax = max(float(np.abs(y).max()), 1e-300)
-    side = np.where(y > 1e-7 * ymax, 1, np.where(y < -1e-7 * ymax, -1, 0))
-    side[equality] = 1
-    if truncate:
-        side[:n_box] = 0
-    rows = slice(n_box if truncate else 0, None)
-    for _ in range(rounds):
-        idx = np.nonzero(side)[0]
-        b = np.where(side[idx] > 0, upper[idx], lower[idx])
-        if not np.all(np.isfinite(b)):
-            return None
-        E = A[idx]
-        k = idx.size
-        K = np.zeros((n + k, n + k))
-        K[:n, :n] = H
-        K[:n, n:] = E.T
-        K[n:, :n] = E
-        try:
-            sol = np.linalg.solve(K, np.concatenate([-c, b]))
-        except np.linalg.LinAlgError:
-            return None
-        d, lam = sol[:n], sol[n:]
-        if not (np.all(np.isfinite(d)) and np.all(np.isfinite(lam))):
-            return None
-        Ad = A[rows] @ d
-        tol = 1e-9 * max(1.0, float(np.abs(d).max()))
-        over = np.zeros(A.shape[0], bool)
-        under = np.zeros(A.shape[0], bool)
-        over[rows], under[rows] = Ad > upper[rows] + tol, Ad < lower[rows] - tol
-        mtol = 1e-9 * max(1.0, float(np.abs(lam).max(initial=0.0)))
-        wrong = ~equality[idx] & (((side[idx] > 0) & (lam < -mtol))
-                                  | ((side[idx] < 0) & (lam > mtol)))
-        if not (over.any() or under.any() or wrong.any()):
-            radius = float(upper[:n_box].min())
-            t = min(1.0, radius / max(float(np.abs(d).max()), 1e-300)) if truncate else 1.0
-            y_new = np.zeros_like(y)
-            y_new[idx] = lam
-            text = "solved (Newton step on the active face" + (
-                ", truncated to the trust region)" if t < 1.0 else ")")
-            return _Step(t * d, y_new, text, True)
-        side[idx[wrong]] = 0
-        side[over] = 1
-        side[under] = -1
-    return None
-
-
 @dataclass
 class _Eval:
     """Discrete cost, displacement and their derivatives at one iterate."""
@@ -373,59 +189,9 @@ class _Eval:
     hess_D: np.ndarray | None
 
 
-def _evaluate(problem: Problem, q: np.ndarray) -> _Eval:
+def _evaluate(problem: Problem, q: np.ndarray, lower=None) -> _Eval:
     return _Eval(*discrete.second_order(problem.model, q, problem.cost_period,
-                                        problem.params, problem.cost))
-
-
-def _is_psd(H: np.ndarray, tol: float) -> bool:
-    """``H + tol I`` is positive definite (a Cholesky factorisation exists)."""
-    try:
-        np.linalg.cholesky(H + tol * np.eye(H.shape[0]))
-    except np.linalg.LinAlgError:
-        return False
-    return True
-
-
-def _convexify(H: np.ndarray, normals: np.ndarray | None = None,
-               shift: bool = True) -> np.ndarray:
-    """A positive semidefinite model Hessian that keeps the curvature that matters.
-
-    With ``N`` the normals of the constraints active at the last QP and ``Z`` a basis of
-    their null space (the tangent space the step moves in while they stay active):
-
-    1. (``shift``) the reduced Hessian ``Z^T H Z`` is shifted by ``mu Z Z^T`` just enough to
-       make it positive definite (``mu = 0`` at a regular minimum), so the model is exact
-       along the active face up to that shift: Newton steps along the face, not the crawl
-       at trust-region ratio 2 that the PSD projection gave on a slightly indefinite face;
-    2. then ``+ gamma N^T N``, which leaves the reduced Hessian unchanged and makes the whole
-       matrix positive definite for ``gamma`` large enough (Finsler's lemma).
-
-    Without active constraints, or if that fails, the projection onto the PSD cone
-    (negative eigenvalues raised to a tiny positive floor).
-    """
-    H = 0.5 * (H + H.T)
-    scale = max(float(np.abs(H).max()), 1e-300)
-    tol = 1e-12 * scale
-    if _is_psd(H, tol):
-        return H
-    if normals is not None and 0 < normals.shape[0] < H.shape[0]:
-        _, sv, vt = np.linalg.svd(normals)
-        rank = int(np.sum(sv > 1e-10 * sv[0]))
-        if shift:
-            Z = vt[rank:].T
-            low = float(np.linalg.eigvalsh(Z.T @ H @ Z)[0])
-            if low < 1e-9 * scale:
-                H = H + (1e-9 * scale - low) * (Z @ Z.T)
-        NtN = normals.T @ normals
-        gamma = scale
-        for _ in range(12):
-            trial = H + gamma * NtN
-            if _is_psd(trial, tol):
-                return trial
-            gamma *= 4.0
-    lam, vec = np.linalg.eigh(H)
-    return (vec * np.maximum(lam, tol)) @ vec.T
+                                        problem.params, problem.cost, lower=lower))
 
 
 def _first_order_residual(g: np.ndarray, normals: np.ndarray, free: np.ndarray | None,
@@ -562,6 +328,7 @@ def _optimize_stroke(
     trust_radius: float = 0.2,
     min_size: float = 1e-3,
     grow_to: float | None = None,
+    max_step: float = 1.0,
 ) -> OptimizeResult:
     """Optimise a stroke from ``initial`` (a :class:`Stroke` or samples (N, 2)) by SCP.
 
@@ -580,6 +347,9 @@ def _optimize_stroke(
     counts both. (Growing it by the composite steps alone buys displacement at any cost in
     ``C``: from small strokes it ended on ragged loops with ``C`` 20-100x the optimum, which
     the trust region then crawled off.)
+    ``trust_radius``: the distance objective's initial box radius (rad); ``max_step``: the
+    ratio objectives' cap on any node's move per iteration (rad), their trust region being
+    the damping (:func:`_optimize_ratio`).
     ``grow_to`` (internal): stop a ratio objective as soon as ``s D >= grow_to``.
     """
     t_start = time.perf_counter()
@@ -589,9 +359,7 @@ def _optimize_stroke(
             raise ValueError(f"nodes must be an integer >= 8, got {nodes!r}")
         stroke = stroke.resampled(int(nodes))
     q = np.array(stroke.samples, dtype=float)
-    n = q.shape[0]
     poly = problem.polygon
-    G, h = poly.inequalities()
     bad = poly.violation(q)
     if np.any(bad > 1e-12):
         k = int(np.argmax(bad))
@@ -613,13 +381,29 @@ def _optimize_stroke(
     if problem.objective == "distance" and 0 < sign * ev.D < abs(problem.distance):
         growth = replace(problem, objective="speed", distance=None)
         pre = _optimize_stroke(growth, q, None, max_iter, tol, kkt_tol, trust_radius,
-                               min_size, grow_to=abs(problem.distance))
+                               min_size, grow_to=abs(problem.distance), max_step=max_step)
         if pre.status is not Status.SOLVER_FAILURE:
             q, grown = np.array(pre.stroke.samples), pre.iterations
             ev = _evaluate(problem, q)
+    if problem.objective != "distance":
+        return _optimize_ratio(problem, q, ev, sign, max_iter, tol, kkt_tol, max_step,
+                               min_size, grow_to, t_start)
+    return _optimize_distance(problem, q, ev, sign, max(max_iter - grown, 1), grown, tol,
+                              kkt_tol, trust_radius, min_size, t_start)
+
+
+def _optimize_distance(problem, q, ev, sign, max_iter, grown, tol, kkt_tol, trust_radius,
+                       min_size, t_start) -> OptimizeResult:
+    """The distance objective (least ``C`` with ``D = D0``): a box trust-region SCP on the
+    Lagrangian of ``C + y D`` with composite steps towards ``D = D0`` (see the module's
+    docstring); ``max_iter`` QPs, ``grown`` the growth stage's iterations (reported)."""
+    n = q.shape[0]
+    poly = problem.polygon
+    G, h = poly.inequalities()
+    target = float(problem.distance)
     pull = 0.5  # fraction of the QP's reach in D (see _reach) the distance step aims for
     sigma = 0.0  # l1 penalty weight of the distance merit; kept above 1.5 |y_D|
-    qp = _QP(n, G)
+    qp = NodeQP(n, G)
     rho = float(trust_radius)
     merit = _merit(problem, ev, sign, sigma)
     history = [merit]
@@ -628,52 +412,26 @@ def _optimize_stroke(
     y_D = 0.0
     poly_rows = qp.dense[2 * n:-1]  # polygon constraints of every node, (m N, 2N)
     normals = poly_rows[:0]
-    for it in range(1, max(max_iter - grown, 1) + 1):  # noqa: B007 (reported)
-        scale = max(abs(merit), 1e-300) if problem.objective != "distance" else max(ev.C, 1e-300)
+    for it in range(1, max_iter + 1):  # noqa: B007 (reported)
+        scale = max(ev.C, 1e-300)
         box = np.full(2 * n, rho)
         poly_up = (h[None, :] - q @ G.T).ravel()
-        if problem.objective == "distance":
-            c = c_cost = ev.grad_C
-            # Lagrangian Hessian of C + y D (y: the displacement row's multiplier)
-            H = ev.H if ev.hess_D is None else ev.H + y_D * ev.hess_D
-            # no tangent shift: with the equality row it changes the predicted decrease of
-            # the penalty merit, and the trust region then collapses (measured)
-            H = _convexify(H, normals, shift=False)
-            row = ev.grad_D
-            # move towards D0 only part of the way the feasible set reaches (composite
-            # step): the row is then always attainable
-            down, up = _reach(ev.grad_D.reshape(n, 2), G, poly_up.reshape(n, -1), rho)
-            lo_row = up_row = float(np.clip(problem.distance - ev.D, -pull * down, pull * up))
-        else:
-            p, sd = problem.power, sign * ev.D
-            pref = problem.prefactor()
-            # Dinkelbach linearisation of C/(sD)^p, expressed in units of the ratio
-            c = pref * (ev.grad_C - ev.C * p / sd * sign * ev.grad_D) / sd**p
-            c_cost = pref * ev.grad_C / sd**p  # the cost's term of c, the residual's scale
-            # exact Hessian of f = pref u / v, v = (sD)^p:
-            # grad^2 f = pref [H_u/v - (g_u g_v^T + g_v g_u^T)/v^2 + 2u g_v g_v^T/v^3
-            #                  - u H_v / v^2]
-            v = sd**p
-            g_v = p * sd ** (p - 1) * sign * ev.grad_D
-            H_v = p * (p - 1) * sd ** (p - 2) * np.outer(ev.grad_D, ev.grad_D)
-            if ev.hess_D is not None:
-                H_v = H_v + p * sd ** (p - 1) * sign * ev.hess_D
-            cross = np.outer(ev.grad_C, g_v)
-            H = (ev.H / v - (cross + cross.T) / v**2 + 2 * ev.C * np.outer(g_v, g_v) / v**3
-                 - ev.C * H_v / v**2)
-            # the model of log f (same minimisers, same local Newton steps, but a far better
-            # model over the orders of magnitude f falls through while the stroke grows: f
-            # scales like a power of its size), kept in the units of f
-            g = c / merit
-            H = merit * _convexify(pref * H / merit - np.outer(g, g), normals)
-            row = sign * ev.grad_D
-            lo_row, up_row = -0.5 * sd, np.inf
+        c = ev.grad_C
+        # Lagrangian Hessian of C + y D (y: the displacement row's multiplier)
+        H = ev.H if ev.hess_D is None else ev.H + y_D * ev.hess_D
+        # no tangent shift: with the equality row it changes the predicted decrease of the
+        # penalty merit, and the trust region then collapses (measured)
+        H = convexify(H, normals, shift=False)
+        row = ev.grad_D
+        # move towards D0 only part of the way the feasible set reaches (composite step):
+        # the row is then always attainable
+        down, up = _reach(ev.grad_D.reshape(n, 2), G, poly_up.reshape(n, -1), rho)
+        lo_row = up_row = float(np.clip(target - ev.D, -pull * down, pull * up))
         lower = np.concatenate([-box, np.full(poly_up.size, -np.inf), [lo_row]])
         upper = np.concatenate([box, poly_up, [up_row]])
         # the equality row's target is ~0 once D = D0: a step scaled into the trust region
         # then keeps it, and the scaling avoids the box rows' active-set churn
-        truncate = problem.objective != "distance" or abs(lo_row) <= 1e-9 * abs(
-            problem.distance)
+        truncate = abs(lo_row) <= 1e-9 * abs(target)
         res = qp.solve(H / scale, c / scale, lower, upper, row, truncate=truncate)
         qp_status = res.status
         if not res.ok:
@@ -681,7 +439,7 @@ def _optimize_stroke(
             if failures > 8:
                 status = Status.SOLVER_FAILURE
                 break
-            if problem.objective == "distance" and "infeasible" in res.status:
+            if "infeasible" in res.status:
                 # the row is attainable by construction; OSQP can still call it infeasible
                 # at the edge of its tolerance: aim for less of D0 - D
                 pull *= 0.25
@@ -691,20 +449,17 @@ def _optimize_stroke(
         failures = 0
         pull = min(2.0 * pull, 0.5)
         d = res.x
-        if problem.objective == "distance":
-            sigma = max(sigma, 1.5 * abs(float(res.y[-1])) * scale)
-            merit = _merit(problem, ev, sign, sigma)
-        predicted = _decrease(H, c, d)
-        if problem.objective == "distance":
-            # the penalty's predicted decrease; the achieved linear change of D may be less
-            # than D0 - D (clipped target)
-            predicted += sigma * (abs(ev.D - problem.distance)
-                                  - abs(ev.D + float(row @ d) - problem.distance))
+        sigma = max(sigma, 1.5 * abs(float(res.y[-1])) * scale)
+        merit = _merit(problem, ev, sign, sigma)
+        # the penalty's predicted decrease; the achieved linear change of D may be less than
+        # D0 - D (clipped target)
+        predicted = decrease(H, c, d) + sigma * (
+            abs(ev.D - target) - abs(ev.D + float(row @ d) - target))
         # ADMM meets the polygon rows only to its tolerance: put stray nodes back on it
         q_new = poly.project(q + d.reshape(n, 2))
         ev_new = _evaluate(problem, q_new)
         merit_new = _merit(problem, ev_new, sign, sigma)
-        if problem.objective == "distance" and lo_row == problem.distance - ev.D:
+        if lo_row == target - ev.D:
             # the step aims at D = D0: put the trial point back on D = D0 (the linearised
             # row misses it at second order, the Maratos effect that otherwise holds the
             # trust region down at tiny radii), by least-norm moves along grad D inside
@@ -718,46 +473,24 @@ def _optimize_stroke(
         actual = _gain(problem, merit, merit_new)
         ratio = actual / predicted if predicted > 0 else -np.inf
         step = float(np.max(np.abs(d)))
-        if ratio <= 0.1 and problem.objective != "distance" and predicted > 0:
-            # backtrack along the rejected step (it stays admissible: the polygon is convex)
-            # before paying for another QP; the model's decrease scales as t |c.d| - t^2 ...
-            quad, lin = 0.5 * float(d @ (H @ d)), float(c @ d)
-            for t in (0.5, 0.25):
-                pred_t = -(t * t * quad + t * lin)
-                q_t = poly.project(q + t * d.reshape(n, 2))
-                ev_t = _evaluate(problem, q_t)
-                merit_t = _merit(problem, ev_t, sign, sigma)
-                if pred_t > 0 and _gain(problem, merit, merit_t) / pred_t > 0.1:
-                    q_new, ev_new, merit_new = q_t, ev_t, merit_t
-                    predicted, ratio = pred_t, _gain(problem, merit, merit_t) / pred_t
-                    step, rho = t * step, t * step
-                    break
         y = res.y
         # constraints active at this QP's solution: their normals convexify the next model
-        active = y[2 * n:-1] > 1e-12
-        normals = poly_rows[active]
+        normals = poly_rows[y[2 * n:-1] > 1e-12]
         # first-order (KKT) residual of the discrete problem at q, from its own multipliers
-        residual = _first_order_residual(
-            c, poly_rows[poly_up <= 1e-9], ev.grad_D if problem.objective == "distance" else None,
-            float(np.max(np.abs(c_cost))))
+        residual = _first_order_residual(c, poly_rows[poly_up <= 1e-9], ev.grad_D,
+                                         float(np.max(np.abs(c))))
         if ratio > 0.1:
             q, ev, merit = q_new, ev_new, merit_new
             history.append(merit)
-            if grow_to is not None and sign * ev.D >= grow_to:
-                status = Status.CONVERGED
-                break
-            if problem.objective == "distance":
-                y_D = float(y[-1]) * scale
             if ratio > 0.75 and step > 0.99 * rho:
                 rho = min(2.0 * rho, 1.0)
         else:
             rho *= 0.25
-        size = float(np.max(np.ptp(q, axis=0)))
-        if size < min_size:
+        # the multiplier estimate improves even on rejection
+        y_D = float(y[-1]) * scale
+        if float(np.max(np.ptp(q, axis=0))) < min_size:
             status = Status.DEGENERATE
             break
-        if problem.objective == "distance" and ratio <= 0.1:
-            y_D = float(y[-1]) * scale  # the multiplier estimate improves even on rejection
         # a small predicted decrease alone is not enough on a flat face: the first-order
         # residual must be small too (or the decrease at rounding level)
         if (residual <= kkt_tol and (predicted <= tol * abs(merit) or rho < 1e-12)) or (
@@ -767,14 +500,141 @@ def _optimize_stroke(
         if rho < 1e-12:
             status = Status.TRUST_REGION_COLLAPSED
             break
-    if problem.objective == "distance" and status in (
-            Status.CONVERGED, Status.TRUST_REGION_COLLAPSED) and abs(
-            ev.D - problem.distance) > 1e-6 * abs(problem.distance):
+    if status in (Status.CONVERGED, Status.TRUST_REGION_COLLAPSED) and abs(
+            ev.D - target) > 1e-6 * abs(target):
         # stationary for the penalty merit, but off the constraint: no admissible stroke
         # near here reaches D0 (the polygon caps the displacement)
         status = Status.UNREACHED
-    final = Stroke(q, problem.period if problem.objective != "speed" else 1.0)
+    final = Stroke(q, problem.period)
     return _result(problem, final, status, history, residual, it + grown, qp_status, t_start)
+
+
+def _ratio_model(problem: Problem, ev: _Eval, merit: float):
+    """The model of a ratio ``f = pref C / (sD)^p`` at an iterate: ``(c, c_cost, g, H)`` with
+    ``g = grad log f = grad C / C - p grad D / D``, ``c = f g = grad f`` (the Dinkelbach
+    linearisation), ``c_cost = f grad C / C`` its cost term (the residual's scale) and
+
+        H = Hess log f = Hess C / C - (grad C grad C^T) / C^2
+                         - p (Hess D / D - (grad D grad D^T) / D^2)
+
+    (exact; not made convex). ``merit``: ``f`` at the iterate."""
+    p = problem.power
+    a = ev.grad_C / ev.C
+    b = ev.grad_D / ev.D
+    g = a - p * b
+    H = ev.H / ev.C - np.outer(a, a) + p * np.outer(b, b)
+    if ev.hess_D is not None:
+        H -= (p / ev.D) * ev.hess_D
+    return merit * g, merit * a, g, H
+
+
+#: Levenberg-Marquardt parameter of the ratio objectives: start, and the bound beyond which
+#: the trust region counts as collapsed (relative to the Hessian's diagonal)
+_DAMPING_START = 1e-2
+_DAMPING_MAX = 1e12
+_DAMPING_DECREASE = 1.0 / 3.0
+_INDEFINITE_RAISE = 4.0
+
+
+def _optimize_ratio(problem, q, ev, sign, max_iter, tol, kkt_tol, max_step, min_size,
+                    grow_to, t_start) -> OptimizeResult:
+    """The ratio objectives (``paper``, ``speed``): a damped Newton SCP on ``log f``.
+
+    Each iteration solves the QP of :mod:`geoflap.subproblem` with ``c = grad log f`` and
+    ``H = Hess log f + lambda S``, ``S = diag(Hess log f)`` floored at ``1e-12`` of its
+    largest entry (Marquardt's scaling), the box ``|d|_inf <= max_step`` capping every
+    node's move, the polygon at every node and ``s(D + grad D . d) >= sD/2``. ``lambda`` is
+    the trust-region parameter (Levenberg-Marquardt: it sets the radius of the ellipsoid
+    ``d^T S d`` the step keeps to): after a step it is scaled by ``max(1/3, 1 - (2 r - 1)^3)``
+    (``r`` the ratio of actual to predicted decrease of ``log f``, Nielsen's rule), after a
+    rejected one by 2, 4, 8, ... ; a face on which ``H`` is not positive definite raises it
+    4-fold before anything is evaluated. As ``lambda -> 0`` the steps are Newton's on the
+    active face: the exact Hessian without convexification, so the tail converges
+    quadratically. A rejected step keeps the model (no new derivatives), and trial points
+    are evaluated without derivatives.
+    """
+    n = q.shape[0]
+    poly = problem.polygon
+    G, h = poly.inequalities()
+    qp = NodeQP(n, G)
+    poly_rows = qp.dense[2 * n:-1]  # polygon constraints of every node, (m N, 2N)
+    normals = poly_rows[:0]
+    merit = _merit(problem, ev, sign, 0.0)
+    history = [merit]
+    status, qp_status, residual = Status.ITERATION_LIMIT, "", np.nan
+    lam, nu = _DAMPING_START, 2.0
+    guess: np.ndarray | None = None
+    fresh, failures, it = True, 0, 0
+    box = np.full(2 * n, float(max_step))
+    while it < max_iter:
+        if fresh:
+            c, c_cost, g, H = _ratio_model(problem, ev, merit)
+            diag = np.diag(H)
+            S = np.maximum(diag, 1e-12 * max(float(np.abs(diag).max()), 1e-300))
+            poly_up = (h[None, :] - q @ G.T).ravel()
+            lower = np.concatenate([-box, np.full(poly_up.size, -np.inf), [-0.5 * sign * ev.D]])
+            upper = np.concatenate([box, poly_up, [np.inf]])
+            row = sign * ev.grad_D
+            residual = _first_order_residual(c, poly_rows[poly_up <= 1e-9], None,
+                                             float(np.max(np.abs(c_cost))))
+            fresh = False
+        if lam > _DAMPING_MAX:
+            status = Status.TRUST_REGION_COLLAPSED
+            break
+        Hd = H.copy()
+        Hd[np.diag_indices_from(Hd)] += lam * S
+        try:
+            step = qp.solve_on_faces(Hd, g, G, lower, upper, row, guess,
+                                     lambda Hd=Hd, normals=normals: convexify(Hd, normals))
+        except Indefinite:
+            lam, nu = _INDEFINITE_RAISE * lam, 2.0
+            continue
+        it += 1
+        qp_status = step.status
+        if not step.ok:
+            failures += 1
+            if failures > 8:
+                status = Status.SOLVER_FAILURE
+                break
+            lam, nu, guess = 4.0 * lam, 2.0, None
+            continue
+        failures = 0
+        d = step.x
+        predicted = merit * decrease(H, g, d)  # of the undamped model, in units of f
+        if (residual <= kkt_tol and predicted <= tol * merit) or (
+                0 < predicted <= 1e-14 * merit):
+            status = Status.CONVERGED
+            break
+        guess = step.y
+        if not predicted > 0:
+            lam, nu = 4.0 * lam, 2.0
+            continue
+        q_new = q + d.reshape(n, 2)
+        if float(np.max(q_new @ G.T - h)) > 0.0:  # rounding can leave a node 1e-16 outside
+            q_new = poly.project(q_new)
+        C_new, D_new, red = discrete.values_and_reduction(
+            problem.model, q_new, problem.cost_period, problem.params, problem.cost)
+        merit_new = problem.prefactor() * C_new / (sign * D_new) ** problem.power if (
+            sign * D_new > 0) else np.inf
+        ratio = _gain(problem, merit, merit_new) / predicted
+        if ratio > 0.1:
+            q, merit = q_new, merit_new
+            ev = _evaluate(problem, q, red)
+            history.append(merit)
+            lam *= max(_DAMPING_DECREASE, 1.0 - (2.0 * min(ratio, 1.0) - 1.0) ** 3)
+            nu, fresh = 2.0, True
+            # the constraints active at the step: their normals convexify OSQP's model
+            normals = poly_rows[step.y[2 * n:-1] > 1e-12]
+            if grow_to is not None and sign * ev.D >= grow_to:
+                status = Status.CONVERGED
+                break
+            if float(np.max(np.ptp(q, axis=0))) < min_size:
+                status = Status.DEGENERATE
+                break
+        else:
+            lam, nu = lam * nu, 2.0 * nu
+    final = Stroke(q, problem.period if problem.objective != "speed" else 1.0)
+    return _result(problem, final, status, history, residual, it, qp_status, t_start)
 
 
 def _result(problem, final, status, history, residual, it, qp_status, t_start):

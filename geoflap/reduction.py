@@ -26,7 +26,7 @@ Array layout: a derivative axis ``j`` sits just before the block axes, e.g. ``dA
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
@@ -65,6 +65,8 @@ class Reduced:
     ddM: np.ndarray | None = None
     dddA: np.ndarray | None = None
     dddM: np.ndarray | None = None
+    #: (I_loc, I_cpl, d I_loc, d I_cpl) of an order-1 evaluation, for extending it
+    blocks: tuple | None = field(default=None, repr=False, compare=False)
 
 
 def _t(x: np.ndarray) -> np.ndarray:
@@ -91,13 +93,23 @@ def reduce(
     params: LinkParams = PAPER,
     frame: str | Frame | None = None,
     order: int = 0,
+    lower: Reduced | None = None,
 ) -> Reduced:
-    """Evaluate ``A``, ``M`` and their derivatives up to ``order`` (0 to 3) at ``theta``."""
+    """Evaluate ``A``, ``M`` and their derivatives up to ``order`` (0 to 3) at ``theta``.
+
+    ``lower``: a :class:`Reduced` of order >= 1 already evaluated at the same ``theta`` (and
+    frame and parameters); its orders are reused, only the higher ones are computed.
+    """
     m, fr = resolve_frame(model, frame)
     th = as_shapes(theta)
     if order not in (0, 1, 2, 3):
         raise ValueError(f"order must be 0, 1, 2 or 3, got {order!r}")
     args = (th[..., 0], th[..., 1], *params.symbols())
+    if lower is not None and order >= 2:
+        if lower.blocks is None:
+            raise ValueError("lower must be an order-1 result of reduce (which keeps its "
+                             "blocks)")
+        return _higher(fr, args, lower, order)
     loc, cpl, shp = fr.module.inertia_blocks(*args)
     A = _solve(loc, cpl)
     M = shp - _mm(_t(cpl), A)
@@ -109,7 +121,14 @@ def reduce(
     dM = d_shp - _mm(_t(d_cpl), A_j) - _mm(_t(cpl_j), dA)
     dM = 0.5 * (dM + _t(dM))
     if order == 1:
-        return Reduced(A, M, dA, dM)
+        return Reduced(A, M, dA, dM, blocks=(loc, cpl, d_loc, d_cpl))
+    return _higher(fr, args, Reduced(A, M, dA, dM, blocks=(loc, cpl, d_loc, d_cpl)), order)
+
+
+def _higher(fr: Frame, args: tuple, red: Reduced, order: int) -> Reduced:
+    """Orders 2 (and 3) on top of an order-1 :class:`Reduced` that kept its blocks."""
+    A, M, dA, dM = red.A, red.M, red.dA, red.dM
+    loc, cpl, d_loc, d_cpl = red.blocks
     dd_loc, dd_cpl, dd_shp = fr.module.inertia_blocks_d2(*args)
     dA_i = dA[..., :, None, :, :]
     dA_j = dA[..., None, :, :, :]

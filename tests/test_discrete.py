@@ -102,3 +102,18 @@ def test_holonomy_hessian_matches_second_differences_of_D():
         second = (discrete.displacement("chain3", Q + eps * u)[0] - 2 * D
                   + discrete.displacement("chain3", Q - eps * u)[0]) / eps**2
         assert u.ravel() @ hess @ u.ravel() == pytest.approx(second, rel=1e-4, abs=1e-7)
+
+
+@pytest.mark.parametrize("model", ["flapper4", "chain3"])
+@pytest.mark.parametrize("cost", ["torque", "energy"])
+def test_cost_and_displacement_are_the_derivative_evaluations_values(model, cost):
+    """The optimiser's cheap trial evaluation gives the numbers of the full ones (the
+    torque effort through the torques of :mod:`geoflap.torque`, independently)."""
+    T = 0.7
+    C, D = discrete.cost_and_displacement(model, Q, T, cost=cost)
+    C_full = discrete.cost_hessian(model, Q, T, cost=cost)[0]
+    assert C == pytest.approx(C_full, rel=1e-12)
+    assert D == pytest.approx(discrete.displacement(model, Q)[0], rel=1e-12, abs=1e-15)
+    if cost == "torque":
+        tau = discrete_torques(model, Q, T)
+        assert C == pytest.approx(T / len(Q) * float(np.sum(tau**2)), rel=1e-10)

@@ -1,9 +1,9 @@
 """Generated model code. DO NOT EDIT: regenerate with `geoflap derive`.
 
-Source: derivations/*.py, sha256 e592f11a024d5076a888f5e69a9d3c7f0299339866d4bb86b4077983495b9f13
+Source: derivations/*.py, sha256 861321bd2489ece11e61601db6a7db024af99dfd34c1028cc5a71ea30a665007
 """
 
-SOURCE_SHA256 = 'e592f11a024d5076a888f5e69a9d3c7f0299339866d4bb86b4077983495b9f13'
+SOURCE_SHA256 = '861321bd2489ece11e61601db6a7db024af99dfd34c1028cc5a71ea30a665007'
 
 #: (model, frame) -> module name in this package
 MODULES = {

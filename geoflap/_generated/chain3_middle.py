@@ -3,7 +3,7 @@
 DO NOT EDIT. Regenerate with `geoflap derive`; `geoflap derive --check` fails when
 this file is stale.
 
-Source: derivations/*.py, sha256 e592f11a024d5076a888f5e69a9d3c7f0299339866d4bb86b4077983495b9f13
+Source: derivations/*.py, sha256 861321bd2489ece11e61601db6a7db024af99dfd34c1028cc5a71ea30a665007
 Group rows: x, y, beta; shape variables: alpha1, alpha2 (arguments theta1, theta2).
 Inertia blocks are polynomials in c1, s1 = cos, sin(theta1) and c2, s2 = cos, sin(theta2).
 """
@@ -15,17 +15,20 @@ FRAME = 'middle'
 GROUP_ROWS = ('x', 'y', 'beta')
 N_LINKS = 3
 POINTS = ('middle_centre',)
-SOURCE_SHA256 = 'e592f11a024d5076a888f5e69a9d3c7f0299339866d4bb86b4077983495b9f13'
+SOURCE_SHA256 = '861321bd2489ece11e61601db6a7db024af99dfd34c1028cc5a71ea30a665007'
 
 
 def _as_arrays(*args):
-    return tuple(np.asarray(a, dtype=float) for a in args)
+    """Arrays, except that scalars become Python floats: the many subexpressions in
+    the parameters alone then cost a float operation each, not a NumPy call."""
+    out = tuple(np.asarray(a, dtype=float) for a in args)
+    return tuple(float(a) if a.ndim == 0 else a for a in out)
 
 
 def inertia_blocks(theta1, theta2, J, m1, m2, l):
     """Locked inertia (...,3,3), coupling (...,3,2), shape inertia (...,2,2). Arguments: theta1, theta2 (rad, arrays broadcast together), J, m1, m2, l."""
     theta1, theta2, J, m1, m2, l, = _as_arrays(theta1, theta2, J, m1, m2, l)
-    _shape = np.broadcast_shapes(theta1.shape, theta2.shape, J.shape, m1.shape, m2.shape, l.shape)
+    _shape = np.broadcast_shapes(np.shape(theta1), np.shape(theta2), np.shape(J), np.shape(m1), np.shape(m2), np.shape(l))
     c1, s1 = np.cos(theta1), np.sin(theta1)
     c2, s2 = np.cos(theta2), np.sin(theta2)
     x0 = 2*m2
@@ -78,7 +81,7 @@ def inertia_blocks(theta1, theta2, J, m1, m2, l):
 def inertia_blocks_d1(theta1, theta2, J, m1, m2, l):
     """First derivatives; axis -3 (or -3 of each block) is d/dtheta_j. Arguments: theta1, theta2 (rad, arrays broadcast together), J, m1, m2, l."""
     theta1, theta2, J, m1, m2, l, = _as_arrays(theta1, theta2, J, m1, m2, l)
-    _shape = np.broadcast_shapes(theta1.shape, theta2.shape, J.shape, m1.shape, m2.shape, l.shape)
+    _shape = np.broadcast_shapes(np.shape(theta1), np.shape(theta2), np.shape(J), np.shape(m1), np.shape(m2), np.shape(l))
     c1, s1 = np.cos(theta1), np.sin(theta1)
     c2, s2 = np.cos(theta2), np.sin(theta2)
     x0 = 2*m1
@@ -153,7 +156,7 @@ def inertia_blocks_d1(theta1, theta2, J, m1, m2, l):
 def inertia_blocks_d2(theta1, theta2, J, m1, m2, l):
     """Second derivatives d2/dtheta_i dtheta_j before the block axes. Arguments: theta1, theta2 (rad, arrays broadcast together), J, m1, m2, l."""
     theta1, theta2, J, m1, m2, l, = _as_arrays(theta1, theta2, J, m1, m2, l)
-    _shape = np.broadcast_shapes(theta1.shape, theta2.shape, J.shape, m1.shape, m2.shape, l.shape)
+    _shape = np.broadcast_shapes(np.shape(theta1), np.shape(theta2), np.shape(J), np.shape(m1), np.shape(m2), np.shape(l))
     c1, s1 = np.cos(theta1), np.sin(theta1)
     c2, s2 = np.cos(theta2), np.sin(theta2)
     x0 = c1**2
@@ -272,7 +275,7 @@ def inertia_blocks_d2(theta1, theta2, J, m1, m2, l):
 def inertia_blocks_d3(theta1, theta2, J, m1, m2, l):
     """Third derivatives d3/dtheta_i dtheta_j dtheta_k before the block axes. Arguments: theta1, theta2 (rad, arrays broadcast together), J, m1, m2, l."""
     theta1, theta2, J, m1, m2, l, = _as_arrays(theta1, theta2, J, m1, m2, l)
-    _shape = np.broadcast_shapes(theta1.shape, theta2.shape, J.shape, m1.shape, m2.shape, l.shape)
+    _shape = np.broadcast_shapes(np.shape(theta1), np.shape(theta2), np.shape(J), np.shape(m1), np.shape(m2), np.shape(l))
     c1, s1 = np.cos(theta1), np.sin(theta1)
     c2, s2 = np.cos(theta2), np.sin(theta2)
     x0 = 8*m1
@@ -464,7 +467,7 @@ def inertia_blocks_d3(theta1, theta2, J, m1, m2, l):
 def inertia_blocks_with_d1(theta1, theta2, J, m1, m2, l):
     """inertia_blocks and inertia_blocks_d1 in one pass (shared subexpressions). Arguments: theta1, theta2 (rad, arrays broadcast together), J, m1, m2, l."""
     theta1, theta2, J, m1, m2, l, = _as_arrays(theta1, theta2, J, m1, m2, l)
-    _shape = np.broadcast_shapes(theta1.shape, theta2.shape, J.shape, m1.shape, m2.shape, l.shape)
+    _shape = np.broadcast_shapes(np.shape(theta1), np.shape(theta2), np.shape(J), np.shape(m1), np.shape(m2), np.shape(l))
     c1, s1 = np.cos(theta1), np.sin(theta1)
     c2, s2 = np.cos(theta2), np.sin(theta2)
     x0 = 2*m2
@@ -574,7 +577,7 @@ def inertia_blocks_with_d1(theta1, theta2, J, m1, m2, l):
 def link_poses(theta1, theta2, l):
     """(phi, x, y) of each of the 3 links in this frame, (...,3,3). Arguments: theta1, theta2, l."""
     theta1, theta2, l, = _as_arrays(theta1, theta2, l)
-    _shape = np.broadcast_shapes(theta1.shape, theta2.shape, l.shape)
+    _shape = np.broadcast_shapes(np.shape(theta1), np.shape(theta2), np.shape(l))
     poses = np.empty(_shape + (3, 3))
     poses[..., 0, 0] = -theta1
     poses[..., 0, 1] = -l*(np.cos(theta1) + 1)
@@ -591,7 +594,7 @@ def link_poses(theta1, theta2, l):
 def point_middle_centre(theta1, theta2, l):
     """Position of the middle centre in this frame, (...,2). Arguments: theta1, theta2, l."""
     theta1, theta2, l, = _as_arrays(theta1, theta2, l)
-    _shape = np.broadcast_shapes(theta1.shape, theta2.shape, l.shape)
+    _shape = np.broadcast_shapes(np.shape(theta1), np.shape(theta2), np.shape(l))
     p = np.empty(_shape + (2,))
     p[..., 0] = 0
     p[..., 1] = 0

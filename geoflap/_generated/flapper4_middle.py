@@ -3,7 +3,7 @@
 DO NOT EDIT. Regenerate with `geoflap derive`; `geoflap derive --check` fails when
 this file is stale.
 
-Source: derivations/*.py, sha256 e592f11a024d5076a888f5e69a9d3c7f0299339866d4bb86b4077983495b9f13
+Source: derivations/*.py, sha256 861321bd2489ece11e61601db6a7db024af99dfd34c1028cc5a71ea30a665007
 Group rows: y; shape variables: theta1, theta2 (arguments theta1, theta2).
 Inertia blocks are polynomials in c1, s1 = cos, sin(theta1) and c2, s2 = cos, sin(theta2/2).
 """
@@ -15,17 +15,20 @@ FRAME = 'middle'
 GROUP_ROWS = ('y',)
 N_LINKS = 4
 POINTS = ('middle_joint',)
-SOURCE_SHA256 = 'e592f11a024d5076a888f5e69a9d3c7f0299339866d4bb86b4077983495b9f13'
+SOURCE_SHA256 = '861321bd2489ece11e61601db6a7db024af99dfd34c1028cc5a71ea30a665007'
 
 
 def _as_arrays(*args):
-    return tuple(np.asarray(a, dtype=float) for a in args)
+    """Arrays, except that scalars become Python floats: the many subexpressions in
+    the parameters alone then cost a float operation each, not a NumPy call."""
+    out = tuple(np.asarray(a, dtype=float) for a in args)
+    return tuple(float(a) if a.ndim == 0 else a for a in out)
 
 
 def inertia_blocks(theta1, theta2, J, m1, m2, l):
     """Locked inertia (...,1,1), coupling (...,1,2), shape inertia (...,2,2). Arguments: theta1, theta2 (rad, arrays broadcast together), J, m1, m2, l."""
     theta1, theta2, J, m1, m2, l, = _as_arrays(theta1, theta2, J, m1, m2, l)
-    _shape = np.broadcast_shapes(theta1.shape, theta2.shape, J.shape, m1.shape, m2.shape, l.shape)
+    _shape = np.broadcast_shapes(np.shape(theta1), np.shape(theta2), np.shape(J), np.shape(m1), np.shape(m2), np.shape(l))
     c1, s1 = np.cos(theta1), np.sin(theta1)
     c2, s2 = np.cos(0.5 * theta2), np.sin(0.5 * theta2)
     x0 = 2*m1
@@ -58,7 +61,7 @@ def inertia_blocks(theta1, theta2, J, m1, m2, l):
 def inertia_blocks_d1(theta1, theta2, J, m1, m2, l):
     """First derivatives; axis -3 (or -3 of each block) is d/dtheta_j. Arguments: theta1, theta2 (rad, arrays broadcast together), J, m1, m2, l."""
     theta1, theta2, J, m1, m2, l, = _as_arrays(theta1, theta2, J, m1, m2, l)
-    _shape = np.broadcast_shapes(theta1.shape, theta2.shape, J.shape, m1.shape, m2.shape, l.shape)
+    _shape = np.broadcast_shapes(np.shape(theta1), np.shape(theta2), np.shape(J), np.shape(m1), np.shape(m2), np.shape(l))
     c1, s1 = np.cos(theta1), np.sin(theta1)
     c2, s2 = np.cos(0.5 * theta2), np.sin(0.5 * theta2)
     x0 = 4*m1
@@ -110,7 +113,7 @@ def inertia_blocks_d1(theta1, theta2, J, m1, m2, l):
 def inertia_blocks_d2(theta1, theta2, J, m1, m2, l):
     """Second derivatives d2/dtheta_i dtheta_j before the block axes. Arguments: theta1, theta2 (rad, arrays broadcast together), J, m1, m2, l."""
     theta1, theta2, J, m1, m2, l, = _as_arrays(theta1, theta2, J, m1, m2, l)
-    _shape = np.broadcast_shapes(theta1.shape, theta2.shape, J.shape, m1.shape, m2.shape, l.shape)
+    _shape = np.broadcast_shapes(np.shape(theta1), np.shape(theta2), np.shape(J), np.shape(m1), np.shape(m2), np.shape(l))
     c1, s1 = np.cos(theta1), np.sin(theta1)
     c2, s2 = np.cos(0.5 * theta2), np.sin(0.5 * theta2)
     x0 = c1**2
@@ -186,7 +189,7 @@ def inertia_blocks_d2(theta1, theta2, J, m1, m2, l):
 def inertia_blocks_d3(theta1, theta2, J, m1, m2, l):
     """Third derivatives d3/dtheta_i dtheta_j dtheta_k before the block axes. Arguments: theta1, theta2 (rad, arrays broadcast together), J, m1, m2, l."""
     theta1, theta2, J, m1, m2, l, = _as_arrays(theta1, theta2, J, m1, m2, l)
-    _shape = np.broadcast_shapes(theta1.shape, theta2.shape, J.shape, m1.shape, m2.shape, l.shape)
+    _shape = np.broadcast_shapes(np.shape(theta1), np.shape(theta2), np.shape(J), np.shape(m1), np.shape(m2), np.shape(l))
     c1, s1 = np.cos(theta1), np.sin(theta1)
     c2, s2 = np.cos(0.5 * theta2), np.sin(0.5 * theta2)
     x0 = 16*m1
@@ -296,7 +299,7 @@ def inertia_blocks_d3(theta1, theta2, J, m1, m2, l):
 def inertia_blocks_with_d1(theta1, theta2, J, m1, m2, l):
     """inertia_blocks and inertia_blocks_d1 in one pass (shared subexpressions). Arguments: theta1, theta2 (rad, arrays broadcast together), J, m1, m2, l."""
     theta1, theta2, J, m1, m2, l, = _as_arrays(theta1, theta2, J, m1, m2, l)
-    _shape = np.broadcast_shapes(theta1.shape, theta2.shape, J.shape, m1.shape, m2.shape, l.shape)
+    _shape = np.broadcast_shapes(np.shape(theta1), np.shape(theta2), np.shape(J), np.shape(m1), np.shape(m2), np.shape(l))
     c1, s1 = np.cos(theta1), np.sin(theta1)
     c2, s2 = np.cos(0.5 * theta2), np.sin(0.5 * theta2)
     x0 = 2*m1
@@ -369,7 +372,7 @@ def inertia_blocks_with_d1(theta1, theta2, J, m1, m2, l):
 def link_poses(theta1, theta2, l):
     """(phi, x, y) of each of the 4 links in this frame, (...,4,3). Arguments: theta1, theta2, l."""
     theta1, theta2, l, = _as_arrays(theta1, theta2, l)
-    _shape = np.broadcast_shapes(theta1.shape, theta2.shape, l.shape)
+    _shape = np.broadcast_shapes(np.shape(theta1), np.shape(theta2), np.shape(l))
     x0 = (1/2)*theta2
     x1 = theta1 + x0
     x2 = np.cos(x0)
@@ -397,7 +400,7 @@ def link_poses(theta1, theta2, l):
 def point_middle_joint(theta1, theta2, l):
     """Position of the middle joint in this frame, (...,2). Arguments: theta1, theta2, l."""
     theta1, theta2, l, = _as_arrays(theta1, theta2, l)
-    _shape = np.broadcast_shapes(theta1.shape, theta2.shape, l.shape)
+    _shape = np.broadcast_shapes(np.shape(theta1), np.shape(theta2), np.shape(l))
     p = np.empty(_shape + (2,))
     p[..., 0] = 0
     p[..., 1] = 0
@@ -407,7 +410,7 @@ def point_middle_joint(theta1, theta2, l):
 def connection(theta1, theta2, J, m1, m2, l):
     """Closed-form connection A = I_cpl / I_loc, (...,1,2). Arguments: theta1, theta2 (rad, arrays broadcast together), J, m1, m2, l."""
     theta1, theta2, J, m1, m2, l, = _as_arrays(theta1, theta2, J, m1, m2, l)
-    _shape = np.broadcast_shapes(theta1.shape, theta2.shape, J.shape, m1.shape, m2.shape, l.shape)
+    _shape = np.broadcast_shapes(np.shape(theta1), np.shape(theta2), np.shape(J), np.shape(m1), np.shape(m2), np.shape(l))
     c1, s1 = np.cos(theta1), np.sin(theta1)
     c2, s2 = np.cos(0.5 * theta2), np.sin(0.5 * theta2)
     x0 = 2*m2
@@ -430,7 +433,7 @@ def connection(theta1, theta2, J, m1, m2, l):
 def exterior_derivative(theta1, theta2, J, m1, m2, l):
     """Closed-form dA = dA_2/dtheta1 - dA_1/dtheta2, (...,1). Arguments: theta1, theta2 (rad, arrays broadcast together), J, m1, m2, l."""
     theta1, theta2, J, m1, m2, l, = _as_arrays(theta1, theta2, J, m1, m2, l)
-    _shape = np.broadcast_shapes(theta1.shape, theta2.shape, J.shape, m1.shape, m2.shape, l.shape)
+    _shape = np.broadcast_shapes(np.shape(theta1), np.shape(theta2), np.shape(J), np.shape(m1), np.shape(m2), np.shape(l))
     c1, s1 = np.cos(theta1), np.sin(theta1)
     c2, s2 = np.cos(0.5 * theta2), np.sin(0.5 * theta2)
     x0 = 2*m1
@@ -466,7 +469,7 @@ def exterior_derivative(theta1, theta2, J, m1, m2, l):
 def reduced_metric(theta1, theta2, J, m1, m2, l):
     """Closed-form reduced metric M = I_shp - I_cpl^T I_cpl / I_loc. Arguments: theta1, theta2 (rad, arrays broadcast together), J, m1, m2, l."""
     theta1, theta2, J, m1, m2, l, = _as_arrays(theta1, theta2, J, m1, m2, l)
-    _shape = np.broadcast_shapes(theta1.shape, theta2.shape, J.shape, m1.shape, m2.shape, l.shape)
+    _shape = np.broadcast_shapes(np.shape(theta1), np.shape(theta2), np.shape(J), np.shape(m1), np.shape(m2), np.shape(l))
     c1, s1 = np.cos(theta1), np.sin(theta1)
     c2, s2 = np.cos(0.5 * theta2), np.sin(0.5 * theta2)
     x0 = l**2
