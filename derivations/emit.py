@@ -8,6 +8,8 @@ Each model frame becomes ``geoflap/_generated/<model>_<frame>.py`` with:
 * ``inertia_blocks_d2`` -> with two axes ``(..., 2, 2, ...)`` for ``d2/dtheta_i dtheta_j``;
 * ``inertia_blocks_d3`` -> with three axes ``(..., 2, 2, 2, ...)`` (exact Hessians of costs
   that contain ``dM``, e.g. the discrete torque effort);
+* ``inertia_blocks_with_d1``, ``inertia_blocks_d2_d3``: orders 0-1 and 2-3 in one pass each
+  (shared subexpressions);
 * ``link_poses(theta1, theta2, l) -> (..., N, 3)``: ``(phi, x, y)`` of each link in the frame;
 * ``point_<name>(theta1, theta2, l) -> (..., 2)`` for the model's named points;
 * for abelian frames (one group row) the closed forms ``connection`` ``(..., 1, 2)``,
@@ -215,6 +217,23 @@ def module_text(spec: ModelSpec, frame: str) -> str:
             half,
         ),
     ]
+    parts.append(
+        _function(
+            "inertia_blocks_d2_d3",
+            args,
+            [
+                ("ddI_loc", _derivative(loc, 2, half), (2, 2, k, k)),
+                ("ddI_cpl", _derivative(cpl, 2, half), (2, 2, k, 2)),
+                ("ddI_shp", _derivative(shp, 2, half), (2, 2, 2, 2)),
+                ("dddI_loc", _derivative(loc, 3, half), (2, 2, 2, k, k)),
+                ("dddI_cpl", _derivative(cpl, 3, half), (2, 2, 2, k, 2)),
+                ("dddI_shp", _derivative(shp, 3, half), (2, 2, 2, 2, 2)),
+            ],
+            "inertia_blocks_d2 and inertia_blocks_d3 in one pass (shared subexpressions). "
+            + doc_args,
+            half,
+        )
+    )
     parts.append(
         _function(
             "inertia_blocks_with_d1",

@@ -1,6 +1,6 @@
 """Benchmark: geoflap's SCP against SLSQP and IPOPT on the same discretised speed problem.
 
-    python experiments/bench_optimizer.py [--nodes 48] [--starts 4] [--repeat 3] [--no-profile]
+    python experiments/bench_optimizer.py [--nodes 48] [--starts 4] [--repeat 5] [--no-profile]
 
 Needs the ``bench`` extra (``casadi``). The problem, identical for all solvers: decision ``q``
 (N nodes, period 1), objective ``f(q) = W_1(q) / D(q)^4`` (the speed objective
@@ -30,8 +30,9 @@ same way for all (``min_{y >= 0} |grad f + A^T y|_inf`` over the constraints wit
 below 1e-6, relative to the two terms of ``grad f``). "Same local minimum" is judged on the
 value and on the distance of the nodes modulo the exact symmetries of the discrete problem
 (cyclic relabelling of the nodes, time reversal, ``theta -> -theta``). BLAS runs
-single-threaded (as inside the SCP). Times are the best of ``--repeat`` runs (wall clock;
-the machine may be shared).
+single-threaded (as inside the SCP). Times are the fastest of ``--repeat`` runs (wall
+clock), the solvers' runs taken in turn so that a slow spell of the machine (its speed
+drifts by 10-30 % over seconds) does not fall on one solver's repeats only.
 Goals (issue): SCP reaches IPOPT's local minimum from the same start within 1e-6 relative, is
 at least 10x faster than SLSQP and at least as fast as IPOPT. When a speed goal is missed,
 one SCP run is profiled (cProfile).
@@ -209,9 +210,16 @@ def run_ipopt(solver, q0: np.ndarray, h: np.ndarray) -> Run:
                c, st["return_status"])
 
 
-def best_of(repeat: int, fn, *args) -> Run:
-    runs = [fn(*args) for _ in range(repeat)]
-    return min(runs, key=lambda r: r.seconds)
+def interleaved(repeat: int, solvers: dict) -> dict[str, Run]:
+    """Each solver's fastest of ``repeat`` runs, the runs taken in turn (SCP, SLSQP, IPOPT,
+    ..., then again): this machine's speed drifts by 10-30 % over seconds (a virtual
+    machine; wall and CPU time drift together), and consecutive repeats of one solver can
+    all fall into a slow spell."""
+    runs: dict[str, list[Run]] = {name: [] for name in solvers}
+    for _ in range(repeat):
+        for name, fn in solvers.items():
+            runs[name].append(fn())
+    return {name: min(rs, key=lambda r: r.seconds) for name, rs in runs.items()}
 
 
 def profile_scp(q0: np.ndarray, nodes: int, top: int = 15) -> str:
@@ -235,7 +243,8 @@ def main() -> None:
     p.add_argument("--nodes", type=int, default=48,
                    help="time nodes (the default of geoflap optimize; the torque cost needs 48)")
     p.add_argument("--starts", type=int, default=4)
-    p.add_argument("--repeat", type=int, default=3, help="timed runs per solver (best kept)")
+    p.add_argument("--repeat", type=int, default=5,
+                   help="timed runs per solver, taken in turn (the fastest kept)")
     p.add_argument("--no-profile", action="store_true", help="never profile the SCP")
     args = p.parse_args()
     try:
@@ -266,12 +275,12 @@ def main() -> None:
     with threadpool_limits(limits=1, user_api="blas"):
         run_scp(cases[0][1], n)  # warm-up (imports, first OSQP set-up)
         for _label, q0 in cases:
-            results.append({
-                "SCP": best_of(args.repeat, run_scp, q0, n),
-                "SLSQP": best_of(args.repeat, run_slsqp, q0, G, h),
-                "IPOPT": best_of(args.repeat, run_ipopt, ipopt, q0, h),
-                "IPOPT-s": best_of(args.repeat, run_ipopt, ipopt_s, q0, h),
-            })
+            results.append(interleaved(args.repeat, {
+                "SCP": lambda q0=q0: run_scp(q0, n),
+                "SLSQP": lambda q0=q0: run_slsqp(q0, G, h),
+                "IPOPT": lambda q0=q0: run_ipopt(ipopt, q0, h),
+                "IPOPT-s": lambda q0=q0: run_ipopt(ipopt_s, q0, h),
+            }))
 
     print("\nfinal f = W_1/D^4 (re-evaluated by geoflap.discrete), relative to IPOPT's; max|dq|:"
           " distance (rad) of the SCP nodes to IPOPT's up to the problem's symmetries")
@@ -299,8 +308,8 @@ def main() -> None:
             cells.append(f"{k:.1e} / {m:>2} / {v:.0e}")
         print(f"{i:>2}" + "".join(f" {c:>26}" for c in cells))
 
-    print("\niterations and wall time (best of "
-          f"{args.repeat}); ratios are time / SCP time")
+    print("\niterations and wall time (fastest of "
+          f"{args.repeat}, taken in turn); ratios are time / SCP time")
     print(f"{'#':>2} {'iterations':>19}   {'SCP':>7} {'SLSQP':>7} {'IPOPT':>7} {'IPOPT-s':>7}"
           f" {'SLSQP/SCP':>10} {'IPOPT/SCP':>10} {'IP-s/SCP':>9}")
     ratios = {s: [] for s in SOLVERS[1:]}

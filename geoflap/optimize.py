@@ -561,7 +561,8 @@ def _optimize_ratio(problem, q, ev, sign, max_iter, tol, kkt_tol, max_step, min_
     normals = poly_rows[:0]
     merit = _merit(problem, ev, sign, 0.0)
     history = [merit]
-    status, qp_status, residual = Status.ITERATION_LIMIT, "", np.nan
+    status, qp_status = Status.ITERATION_LIMIT, ""
+    residual: float | None = None
     lam, nu = _DAMPING_START, 2.0
     guess: np.ndarray | None = None
     fresh, failures, it = True, 0, 0
@@ -575,14 +576,13 @@ def _optimize_ratio(problem, q, ev, sign, max_iter, tol, kkt_tol, max_step, min_
             lower = np.concatenate([-box, np.full(poly_up.size, -np.inf), [-0.5 * sign * ev.D]])
             upper = np.concatenate([box, poly_up, [np.inf]])
             row = sign * ev.grad_D
-            residual = _first_order_residual(c, poly_rows[poly_up <= 1e-9], None,
-                                             float(np.max(np.abs(c_cost))))
+            residual = None  # computed when the convergence test needs it (an NNLS)
             fresh = False
         if lam > _DAMPING_MAX:
             status = Status.TRUST_REGION_COLLAPSED
             break
         Hd = H.copy()
-        Hd[np.diag_indices_from(Hd)] += lam * S
+        Hd.flat[::2 * n + 1] += lam * S
         try:
             step = qp.solve_on_faces(Hd, g, G, lower, upper, row, guess,
                                      lambda Hd=Hd, normals=normals: convexify(Hd, normals))
@@ -601,7 +601,10 @@ def _optimize_ratio(problem, q, ev, sign, max_iter, tol, kkt_tol, max_step, min_
         failures = 0
         d = step.x
         predicted = merit * decrease(H, g, d)  # of the undamped model, in units of f
-        if (residual <= kkt_tol and predicted <= tol * merit) or (
+        if predicted <= tol * merit and residual is None:
+            residual = _first_order_residual(c, poly_rows[poly_up <= 1e-9], None,
+                                             float(np.max(np.abs(c_cost))))
+        if (predicted <= tol * merit and residual <= kkt_tol) or (
                 0 < predicted <= 1e-14 * merit):
             status = Status.CONVERGED
             break
@@ -610,8 +613,12 @@ def _optimize_ratio(problem, q, ev, sign, max_iter, tol, kkt_tol, max_step, min_
             lam, nu = 4.0 * lam, 2.0
             continue
         q_new = q + d.reshape(n, 2)
-        if float(np.max(q_new @ G.T - h)) > 0.0:  # rounding can leave a node 1e-16 outside
+        over = q_new @ G.T - h  # the step is exact: rounding may leave nodes 1e-16 outside
+        worst = float(np.max(over))
+        if worst > 1e-12:
             q_new = poly.project(q_new)
+        elif worst > 0.0:  # back onto the edge (G has unit rows)
+            q_new -= np.maximum(over, 0.0) @ G
         C_new, D_new, red = discrete.values_and_reduction(
             problem.model, q_new, problem.cost_period, problem.params, problem.cost)
         merit_new = problem.prefactor() * C_new / (sign * D_new) ** problem.power if (
@@ -633,6 +640,11 @@ def _optimize_ratio(problem, q, ev, sign, max_iter, tol, kkt_tol, max_step, min_
                 break
         else:
             lam, nu = lam * nu, 2.0 * nu
+    if residual is None or fresh:  # the residual at the final iterate
+        c, c_cost = _ratio_model(problem, ev, merit)[:2]
+        poly_up = (h[None, :] - q @ G.T).ravel()
+        residual = _first_order_residual(c, poly_rows[poly_up <= 1e-9], None,
+                                         float(np.max(np.abs(c_cost))))
     final = Stroke(q, problem.period if problem.objective != "speed" else 1.0)
     return _result(problem, final, status, history, residual, it, qp_status, t_start)
 

@@ -110,12 +110,17 @@ def reduce(
             raise ValueError("lower must be an order-1 result of reduce (which keeps its "
                              "blocks)")
         return _higher(fr, args, lower, order)
-    loc, cpl, shp = fr.module.inertia_blocks(*args)
+    both = getattr(fr.module, "inertia_blocks_with_d1", None) if order >= 1 else None
+    if both is not None:  # generated modules have the fused passes; test models may not
+        loc, cpl, shp, d_loc, d_cpl, d_shp = both(*args)
+    else:
+        loc, cpl, shp = fr.module.inertia_blocks(*args)
     A = _solve(loc, cpl)
     M = shp - _mm(_t(cpl), A)
     if order == 0:
         return Reduced(A, M)
-    d_loc, d_cpl, d_shp = fr.module.inertia_blocks_d1(*args)
+    if both is None:
+        d_loc, d_cpl, d_shp = fr.module.inertia_blocks_d1(*args)
     loc_j, A_j, cpl_j = loc[..., None, :, :], A[..., None, :, :], cpl[..., None, :, :]
     dA = _solve(loc_j, d_cpl - _mm(d_loc, A_j))
     dM = d_shp - _mm(_t(d_cpl), A_j) - _mm(_t(cpl_j), dA)
@@ -127,9 +132,24 @@ def reduce(
 
 def _higher(fr: Frame, args: tuple, red: Reduced, order: int) -> Reduced:
     """Orders 2 (and 3) on top of an order-1 :class:`Reduced` that kept its blocks."""
+    loc = red.blocks[0]
+    ddd = None  # the blocks' third derivatives (order 3)
+    fused = getattr(fr.module, "inertia_blocks_d2_d3", None) if order == 3 else None
+    if fused is not None:  # generated modules have the fused pass; test models may not
+        dd_loc, dd_cpl, dd_shp, *ddd = fused(*args)
+    else:
+        dd_loc, dd_cpl, dd_shp = fr.module.inertia_blocks_d2(*args)
+        if order == 3:
+            ddd = fr.module.inertia_blocks_d3(*args)
+    if loc.shape[-1] == 1:
+        return _higher_scalar(red, dd_loc, dd_cpl, dd_shp, ddd)
+    return _higher_general(red, dd_loc, dd_cpl, dd_shp, ddd)
+
+
+def _higher_general(red: Reduced, dd_loc, dd_cpl, dd_shp, ddd) -> Reduced:
+    """Orders 2 and (with the third derivatives of the blocks ``ddd``) 3, any fibre."""
     A, M, dA, dM = red.A, red.M, red.dA, red.dM
     loc, cpl, d_loc, d_cpl = red.blocks
-    dd_loc, dd_cpl, dd_shp = fr.module.inertia_blocks_d2(*args)
     dA_i = dA[..., :, None, :, :]
     dA_j = dA[..., None, :, :, :]
     dloc_i = d_loc[..., :, None, :, :]
@@ -149,11 +169,47 @@ def _higher(fr: Frame, args: tuple, red: Reduced, order: int) -> Reduced:
         - _mm(_t(cpl[..., None, None, :, :]), ddA)
     )
     ddM = 0.5 * (ddM + _t(ddM))
-    if order == 2:
+    if ddd is None:
         return Reduced(A, M, dA, dM, ddA, ddM)
-    ddd = fr.module.inertia_blocks_d3(*args)
     dddA, dddM = _third(loc, cpl, A, d_loc, d_cpl, dA, dd_loc, dd_cpl, ddA, *ddd)
     return Reduced(A, M, dA, dM, ddA, ddM, dddA, dddM)
+
+
+def _higher_scalar(red: Reduced, dd_loc, dd_cpl, dd_shp, ddd) -> Reduced:
+    """:func:`_higher` for a one-dimensional fibre (``I_loc`` scalar, abelian frames): the
+    same Leibniz rule on arrays with the fibre axis dropped, with the sums over the
+    positions of ``{i, j, k}`` as transposes of one product (far fewer array operations)."""
+    A, M, dA, dM = red.A, red.M, red.dA, red.dM
+    loc, cpl, d_loc, d_cpl = red.blocks
+    L = loc[..., 0, 0][..., None, None, None]
+    a, c = A[..., 0, :], cpl[..., 0, :]  # (..., 2)
+    da, dc, dL = dA[..., 0, :], d_cpl[..., 0, :], d_loc[..., 0, 0]  # (..., j, 2), (..., j)
+    ddc, ddL = dd_cpl[..., 0, :], dd_loc[..., 0, 0]  # (..., i, j, 2), (..., i, j)
+    T = dL[..., :, None, None] * da[..., None, :, :]  # dL_i dA_j
+    dda = (ddc - ddL[..., None] * a[..., None, None, :] - T - np.swapaxes(T, -3, -2)) / L
+    X = dc[..., :, None, :, None] * da[..., None, :, None, :]  # dc_i (p) dA_j (q)
+    ddM = (dd_shp - ddc[..., None] * a[..., None, None, None, :] - X - np.swapaxes(X, -4, -3)
+           - c[..., None, None, :, None] * dda[..., :, :, None, :])
+    ddM = 0.5 * (ddM + _t(ddM))
+    ddA = dda[..., None, :]
+    if ddd is None:
+        return Reduced(A, M, dA, dM, ddA, ddM)
+    ddd_loc, ddd_cpl, ddd_shp = ddd
+    dddc, dddL = ddd_cpl[..., 0, :], ddd_loc[..., 0, 0]  # (..., i, j, k, 2), (..., i, j, k)
+    U = dL[..., :, None, None, None] * dda[..., None, :, :, :]  # dL_i ddA_jk
+    W = ddL[..., :, :, None, None] * da[..., None, None, :, :]  # ddL_ij dA_k
+    rhs = (dddc - dddL[..., None] * a[..., None, None, None, :]
+           - U - np.swapaxes(U, -4, -3) - np.moveaxis(U, -4, -2)  # + dL_j ddA_ik + dL_k ddA_ij
+           - W - np.swapaxes(W, -3, -2) - np.moveaxis(W, -2, -4))  # + ddL_ik dA_j + ddL_jk dA_i
+    ddda = rhs / L[..., None]
+    X3 = dc[..., :, None, None, :, None] * dda[..., None, :, :, None, :]  # dc_i ddA_jk
+    Y3 = ddc[..., :, :, None, :, None] * da[..., None, None, :, None, :]  # ddc_ij dA_k
+    dddM = (ddd_shp - dddc[..., None] * a[..., None, None, None, None, :]
+            - c[..., None, None, None, :, None] * ddda[..., None, :]
+            - X3 - np.swapaxes(X3, -5, -4) - np.moveaxis(X3, -5, -3)
+            - Y3 - np.swapaxes(Y3, -4, -3) - np.moveaxis(Y3, -3, -5))
+    dddM = 0.5 * (dddM + _t(dddM))
+    return Reduced(A, M, dA, dM, ddA, ddM, ddda[..., None, :], dddM)
 
 
 def _d1_at(x: np.ndarray, p: int) -> np.ndarray:

@@ -449,7 +449,7 @@ def _face_solve(H, c, E, b, act, row, row_target):
     mu = 0.0
     u = np.zeros(0)
     if k:
-        factor, info = _potrf(Hr, lower=0, clean=0)
+        factor, info = _potrf(Hr, lower=0, clean=0, overwrite_a=1)
         if info != 0:
             raise Indefinite
         u = _potrs(factor, rhs)[0]

@@ -96,6 +96,34 @@ def test_reduced_derivatives_are_differences_of_the_order_below(model, frame):
             np.testing.assert_allclose(d, np.swapaxes(d, 1, 2), rtol=0, atol=1e-12 * abs(d).max())
 
 
+def test_scalar_fibre_path_and_the_extension_agree_with_the_general_path():
+    """For a one-dimensional fibre (flapper4, frame middle) ``reduce`` takes a shortcut at
+    orders 2 and 3, and ``lower=`` extends an order-1 result instead of recomputing it: both
+    give the general Leibniz rule's numbers, and the fused generated passes the separate
+    ones'."""
+    from geoflap import reduction
+
+    th = np.random.default_rng(5).uniform(-1.4, 1.4, (9, 2))
+    p = LinkParams(b_over_a=0.15, c=0.05)
+    mod = get_model("flapper4").frame("middle").module
+    args = (th[:, 0], th[:, 1], *p.symbols())
+    for got, want in zip(mod.inertia_blocks_d2_d3(*args),
+                         (*mod.inertia_blocks_d2(*args), *mod.inertia_blocks_d3(*args)),
+                         strict=True):
+        np.testing.assert_allclose(got, want, rtol=1e-13, atol=1e-13 * np.abs(want).max())
+    first = reduce("flapper4", th, p, order=1)
+    general = reduction._higher_general(first, *mod.inertia_blocks_d2(*args),
+                                        mod.inertia_blocks_d3(*args))
+    for r in (reduce("flapper4", th, p, order=3), reduce("flapper4", th, p, order=3,
+                                                         lower=first)):
+        for name in ("A", "M", "dA", "dM", "ddA", "ddM", "dddA", "dddM"):
+            want = getattr(general, name)
+            np.testing.assert_allclose(getattr(r, name), want, rtol=0,
+                                       atol=1e-13 * np.abs(want).max(), err_msg=name)
+    with pytest.raises(ValueError, match="order-1 result of reduce"):
+        reduce("flapper4", th, p, order=3, lower=reduction.Reduced(first.A, first.M))
+
+
 def test_latex_document(tmp_path):
     out = tmp_path / "derived.tex"
     r = run("derive", "--latex", str(out))

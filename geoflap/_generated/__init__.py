@@ -1,9 +1,9 @@
 """Generated model code. DO NOT EDIT: regenerate with `geoflap derive`.
 
-Source: derivations/*.py, sha256 861321bd2489ece11e61601db6a7db024af99dfd34c1028cc5a71ea30a665007
+Source: derivations/*.py, sha256 895a6aa504d42501fefafbf39aeb5b65d74397ad776a71a3acb86c4015f37aa9
 """
 
-SOURCE_SHA256 = '861321bd2489ece11e61601db6a7db024af99dfd34c1028cc5a71ea30a665007'
+SOURCE_SHA256 = '895a6aa504d42501fefafbf39aeb5b65d74397ad776a71a3acb86c4015f37aa9'
 
 #: (model, frame) -> module name in this package
 MODULES = {

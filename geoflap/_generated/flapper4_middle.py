@@ -3,7 +3,7 @@
 DO NOT EDIT. Regenerate with `geoflap derive`; `geoflap derive --check` fails when
 this file is stale.
 
-Source: derivations/*.py, sha256 861321bd2489ece11e61601db6a7db024af99dfd34c1028cc5a71ea30a665007
+Source: derivations/*.py, sha256 895a6aa504d42501fefafbf39aeb5b65d74397ad776a71a3acb86c4015f37aa9
 Group rows: y; shape variables: theta1, theta2 (arguments theta1, theta2).
 Inertia blocks are polynomials in c1, s1 = cos, sin(theta1) and c2, s2 = cos, sin(theta2/2).
 """
@@ -15,7 +15,7 @@ FRAME = 'middle'
 GROUP_ROWS = ('y',)
 N_LINKS = 4
 POINTS = ('middle_joint',)
-SOURCE_SHA256 = '861321bd2489ece11e61601db6a7db024af99dfd34c1028cc5a71ea30a665007'
+SOURCE_SHA256 = '895a6aa504d42501fefafbf39aeb5b65d74397ad776a71a3acb86c4015f37aa9'
 
 
 def _as_arrays(*args):
@@ -294,6 +294,175 @@ def inertia_blocks_d3(theta1, theta2, J, m1, m2, l):
     dddI_shp[..., 1, 1, 1, 1, 0] = 0
     dddI_shp[..., 1, 1, 1, 1, 1] = 0
     return dddI_loc, dddI_cpl, dddI_shp
+
+
+def inertia_blocks_d2_d3(theta1, theta2, J, m1, m2, l):
+    """inertia_blocks_d2 and inertia_blocks_d3 in one pass (shared subexpressions). Arguments: theta1, theta2 (rad, arrays broadcast together), J, m1, m2, l."""
+    theta1, theta2, J, m1, m2, l, = _as_arrays(theta1, theta2, J, m1, m2, l)
+    _shape = np.broadcast_shapes(np.shape(theta1), np.shape(theta2), np.shape(J), np.shape(m1), np.shape(m2), np.shape(l))
+    c1, s1 = np.cos(theta1), np.sin(theta1)
+    c2, s2 = np.cos(0.5 * theta2), np.sin(0.5 * theta2)
+    x0 = c1**2
+    x1 = 8*m1
+    x2 = -8*m2 + x1
+    x3 = -x2
+    x4 = x0*x3
+    x5 = c2**2
+    x6 = x3*x5
+    x7 = 16*m1
+    x8 = -16*m2 + x7
+    x9 = x0*x5
+    x10 = -x8
+    x11 = c1*s1
+    x12 = c2*s2
+    x13 = x11*x12
+    x14 = 4*m1
+    x15 = 4*m2
+    x16 = x14 - x15
+    x17 = -x16
+    x18 = x0*x17
+    x19 = x17*x5
+    x20 = 2*m1
+    x21 = 2*m2
+    x22 = x20 - x21
+    x23 = x13*x3 + x18 + x19 + x2*x9 + x22
+    x24 = l*x21
+    x25 = c1*c2
+    x26 = l*m2
+    x27 = s2*x26
+    x28 = c2*x26
+    x29 = c1*x28
+    x30 = 4*l*m2 - l*x14
+    x31 = c2*x30
+    x32 = 8*m2
+    x33 = l*x1 - l*x32
+    x34 = s2*x11
+    x35 = c2*x0
+    x36 = l*m2*s1*s2 - x29
+    x37 = (1/2)*x26
+    x38 = x25*x37
+    x39 = s1*s2
+    x40 = l*m1
+    x41 = l*m2 - x40
+    x42 = c2*x41
+    x43 = l*x20 - x24
+    x44 = -x34*x43 + x35*x43 + x37*x39 - x38 + x42
+    x45 = (1/4)*x26
+    x46 = (1/2)*x40
+    x47 = -x37 + x46
+    x48 = l**2
+    x49 = x21*x48
+    x50 = -c1*x49
+    x51 = -32*m1 + 32*m2
+    x52 = x11*x5
+    x53 = s2*x35
+    x54 = x10*x52 + x10*x53 + x11*x2 + x12*x2
+    x55 = x11*x16 + x11*x6 + x12*x16 + x12*x4
+    x56 = c1*s2
+    x57 = c2*s1
+    x58 = 16*l*m2 - l*x7
+    x59 = s2*x0
+    x60 = c2*x11
+    x61 = c1*x27 + s1*x28
+    x62 = x37*x56 + x37*x57
+    x63 = s2*x43 + x11*x31 + x30*x59 + x62
+    x64 = x45*x56 + x45*x57
+    x65 = s2*x47 + x11*x42 + x41*x59 + x64
+    x66 = (1/8)*x26
+    x67 = (1/4)*x40
+    x68 = x45 - x67
+    x69 = s1*x49
+    ddI_loc = np.empty(_shape + (2, 2, 1, 1))
+    ddI_loc[..., 0, 0, 0, 0] = x10*x13 + x16 + x4 + x6 + x8*x9
+    ddI_loc[..., 0, 1, 0, 0] = x23
+    ddI_loc[..., 1, 0, 0, 0] = x23
+    ddI_loc[..., 1, 1, 0, 0] = -x0*x22 + x13*x17 + x16*x9
+    ddI_cpl = np.empty(_shape + (2, 2, 1, 2))
+    ddI_cpl[..., 0, 0, 0, 0] = 2*l*m2*s1*s2 - x24*x25
+    ddI_cpl[..., 0, 0, 0, 1] = s1*x27 - x29 + x31 - x33*x34 + x33*x35
+    ddI_cpl[..., 0, 1, 0, 0] = x36
+    ddI_cpl[..., 0, 1, 0, 1] = x44
+    ddI_cpl[..., 1, 0, 0, 0] = x36
+    ddI_cpl[..., 1, 0, 0, 1] = x44
+    ddI_cpl[..., 1, 1, 0, 0] = (1/2)*l*m2*s1*s2 - x38
+    ddI_cpl[..., 1, 1, 0, 1] = c2*(-x45 - x46) - x25*x45 - x34*x47 + x35*x47 + x39*x45
+    ddI_shp = np.empty(_shape + (2, 2, 2, 2))
+    ddI_shp[..., 0, 0, 0, 0] = 0
+    ddI_shp[..., 0, 0, 0, 1] = x50
+    ddI_shp[..., 0, 0, 1, 0] = x50
+    ddI_shp[..., 0, 0, 1, 1] = x0*(x1*x48 - x32*x48) - x14*x48 + x15*x48 + x50
+    ddI_shp[..., 0, 1, 0, 0] = 0
+    ddI_shp[..., 0, 1, 0, 1] = 0
+    ddI_shp[..., 0, 1, 1, 0] = 0
+    ddI_shp[..., 0, 1, 1, 1] = 0
+    ddI_shp[..., 1, 0, 0, 0] = 0
+    ddI_shp[..., 1, 0, 0, 1] = 0
+    ddI_shp[..., 1, 0, 1, 0] = 0
+    ddI_shp[..., 1, 0, 1, 1] = 0
+    ddI_shp[..., 1, 1, 0, 0] = 0
+    ddI_shp[..., 1, 1, 0, 1] = 0
+    ddI_shp[..., 1, 1, 1, 0] = 0
+    ddI_shp[..., 1, 1, 1, 1] = 0
+    dddI_loc = np.empty(_shape + (2, 2, 2, 1, 1))
+    dddI_loc[..., 0, 0, 0, 0, 0] = x11*x8 + x12*x8 + x51*x52 + x51*x53
+    dddI_loc[..., 0, 0, 1, 0, 0] = x54
+    dddI_loc[..., 0, 1, 0, 0, 0] = x54
+    dddI_loc[..., 0, 1, 1, 0, 0] = x55
+    dddI_loc[..., 1, 0, 0, 0, 0] = x54
+    dddI_loc[..., 1, 0, 1, 0, 0] = x55
+    dddI_loc[..., 1, 1, 0, 0, 0] = x55
+    dddI_loc[..., 1, 1, 1, 0, 0] = x11*x19 + x11*x22 + x12*x18
+    dddI_cpl = np.empty(_shape + (2, 2, 2, 1, 2))
+    dddI_cpl[..., 0, 0, 0, 0, 0] = x24*x56 + x24*x57
+    dddI_cpl[..., 0, 0, 0, 0, 1] = s2*x33 + x58*x59 + x58*x60 + x61
+    dddI_cpl[..., 0, 0, 1, 0, 0] = x61
+    dddI_cpl[..., 0, 0, 1, 0, 1] = x63
+    dddI_cpl[..., 0, 1, 0, 0, 0] = x61
+    dddI_cpl[..., 0, 1, 0, 0, 1] = x63
+    dddI_cpl[..., 0, 1, 1, 0, 0] = x62
+    dddI_cpl[..., 0, 1, 1, 0, 1] = x65
+    dddI_cpl[..., 1, 0, 0, 0, 0] = x61
+    dddI_cpl[..., 1, 0, 0, 0, 1] = x63
+    dddI_cpl[..., 1, 0, 1, 0, 0] = x62
+    dddI_cpl[..., 1, 0, 1, 0, 1] = x65
+    dddI_cpl[..., 1, 1, 0, 0, 0] = x62
+    dddI_cpl[..., 1, 1, 0, 0, 1] = x65
+    dddI_cpl[..., 1, 1, 1, 0, 0] = x64
+    dddI_cpl[..., 1, 1, 1, 0, 1] = s2*(x66 + x67) + x56*x66 + x57*x66 + x59*x68 + x60*x68
+    dddI_shp = np.empty(_shape + (2, 2, 2, 2, 2))
+    dddI_shp[..., 0, 0, 0, 0, 0] = 0
+    dddI_shp[..., 0, 0, 0, 0, 1] = x69
+    dddI_shp[..., 0, 0, 0, 1, 0] = x69
+    dddI_shp[..., 0, 0, 0, 1, 1] = x11*(16*m2*x48 - x48*x7) + x69
+    dddI_shp[..., 0, 0, 1, 0, 0] = 0
+    dddI_shp[..., 0, 0, 1, 0, 1] = 0
+    dddI_shp[..., 0, 0, 1, 1, 0] = 0
+    dddI_shp[..., 0, 0, 1, 1, 1] = 0
+    dddI_shp[..., 0, 1, 0, 0, 0] = 0
+    dddI_shp[..., 0, 1, 0, 0, 1] = 0
+    dddI_shp[..., 0, 1, 0, 1, 0] = 0
+    dddI_shp[..., 0, 1, 0, 1, 1] = 0
+    dddI_shp[..., 0, 1, 1, 0, 0] = 0
+    dddI_shp[..., 0, 1, 1, 0, 1] = 0
+    dddI_shp[..., 0, 1, 1, 1, 0] = 0
+    dddI_shp[..., 0, 1, 1, 1, 1] = 0
+    dddI_shp[..., 1, 0, 0, 0, 0] = 0
+    dddI_shp[..., 1, 0, 0, 0, 1] = 0
+    dddI_shp[..., 1, 0, 0, 1, 0] = 0
+    dddI_shp[..., 1, 0, 0, 1, 1] = 0
+    dddI_shp[..., 1, 0, 1, 0, 0] = 0
+    dddI_shp[..., 1, 0, 1, 0, 1] = 0
+    dddI_shp[..., 1, 0, 1, 1, 0] = 0
+    dddI_shp[..., 1, 0, 1, 1, 1] = 0
+    dddI_shp[..., 1, 1, 0, 0, 0] = 0
+    dddI_shp[..., 1, 1, 0, 0, 1] = 0
+    dddI_shp[..., 1, 1, 0, 1, 0] = 0
+    dddI_shp[..., 1, 1, 0, 1, 1] = 0
+    dddI_shp[..., 1, 1, 1, 0, 0] = 0
+    dddI_shp[..., 1, 1, 1, 0, 1] = 0
+    dddI_shp[..., 1, 1, 1, 1, 0] = 0
+    dddI_shp[..., 1, 1, 1, 1, 1] = 0
+    return ddI_loc, ddI_cpl, ddI_shp, dddI_loc, dddI_cpl, dddI_shp
 
 
 def inertia_blocks_with_d1(theta1, theta2, J, m1, m2, l):
