@@ -29,7 +29,10 @@ def main() -> None:
     problems = {"speed": Problem(objective="speed"),
                 "distance D0=1": Problem(objective="distance", distance=1.0)}
     t0 = time.perf_counter()
-    initial = seeds("flapper4", grid=49, metric="metric", mus=4, n=64)
+    # a coarse relaxation (33 lattice points across, graded twice) is enough for seeds: the
+    # default one (49, graded four times) costs 6-10 s, more than the whole brute-force speed
+    # scan now takes; it is for the certified bound, not for seeding
+    initial = seeds("flapper4", grid=33, metric="metric", mus=4, n=64, refine=2)
     t_relax = time.perf_counter() - t0
     print(f"relaxation: {len(initial)} seeds in {t_relax:.1f} s")
     print(f"{'objective':<15}{'method':<10}{'runs':>6}{'best':>14}{'time s':>9}"

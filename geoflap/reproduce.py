@@ -44,8 +44,8 @@ class Settings:
 
     starts: int = 4
     nodes: int = 48  # the torque cost is under-resolved below ~48 nodes (see README)
-    max_iter: int = 120
-    paper_max_iter: int = 30  # the paper's objective only shrinks the stroke
+    max_iter: int = 200  # the speed objective: 35-181 its from the default starts
+    paper_max_iter: int = 100  # the paper's objective only shrinks the stroke (to DEGENERATE)
     distance_max_iter: int = 300  # small starts grow first, then meet D = D0: 80-260 its
     frontier_points: int = 5
     convergence_nodes: tuple[int, ...] = (24, 32, 48)
@@ -261,7 +261,7 @@ def markdown(rep: dict) -> str:
         + "The frontier below shows W*(d)/d increasing with d, so the ray from the origin "
         "touches it only at d -> 0: "
         + ("**the paper's objective has no finite minimiser in this model**; the optimiser "
-           "shrinks every stroke towards the corner (best after the iteration limit: W/D = "
+           "shrinks every stroke towards the corner (best: W/D = "
            f"{ob['paper']['value']:.6g} at D = {ob['paper']['D']:.2g}, status "
            f"{ob['paper']['status']}, still above the infimum {ss['infimum']:.6g})."
            if paper_degenerate else
