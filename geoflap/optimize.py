@@ -528,8 +528,11 @@ def _ratio_model(problem: Problem, ev: _Eval, merit: float):
     return merit * g, merit * a, g, H
 
 
-#: Levenberg-Marquardt parameter of the ratio objectives: start, and the bound beyond which
-#: the trust region counts as collapsed (relative to the Hessian's diagonal)
+#: Levenberg-Marquardt parameter of the ratio objectives (relative to Marquardt's diagonal):
+#: its start, the bound beyond which the trust region counts as collapsed, the smallest
+#: factor of Nielsen's update after a good step, and the factor when ``H`` is not positive
+#: definite on a face (4 measured best of 2, 4, 8: 1303, 1136, 1189 iterations over 16
+#: starts)
 _DAMPING_START = 1e-2
 _DAMPING_MAX = 1e12
 _DAMPING_DECREASE = 1.0 / 3.0
@@ -549,7 +552,7 @@ def _optimize_ratio(problem, q, ev, sign, max_iter, tol, kkt_tol, max_step, min_
     (``r`` the ratio of actual to predicted decrease of ``log f``, Nielsen's rule), after a
     rejected one by 2, 4, 8, ... ; a face on which ``H`` is not positive definite raises it
     4-fold before anything is evaluated. As ``lambda -> 0`` the steps are Newton's on the
-    active face: the exact Hessian without convexification, so the tail converges
+    active face (the exact Hessian, not convexified), and the last few converge
     quadratically. A rejected step keeps the model (no new derivatives), and trial points
     are evaluated without derivatives.
     """
