@@ -68,6 +68,7 @@ from geoflap.admissible import Polygon, diamond
 from geoflap.efficiency import evaluate
 from geoflap.models import get_model
 from geoflap.params import PAPER, LinkParams
+from geoflap.reduction import Reduced
 from geoflap.stroke import Stroke
 from geoflap.subproblem import (
     Indefinite,
@@ -189,7 +190,7 @@ class _Eval:
     hess_D: np.ndarray | None
 
 
-def _evaluate(problem: Problem, q: np.ndarray, lower=None) -> _Eval:
+def _evaluate(problem: Problem, q: np.ndarray, lower: Reduced | None = None) -> _Eval:
     return _Eval(*discrete.second_order(problem.model, q, problem.cost_period,
                                         problem.params, problem.cost, lower=lower))
 
@@ -272,9 +273,14 @@ def _gain(problem: Problem, merit: float, new: float) -> float:
 def _merit(problem: Problem, ev: _Eval, sign: float, sigma: float) -> float:
     if problem.objective == "distance":
         return ev.C + sigma * abs(ev.D - problem.distance)
-    if sign * ev.D <= 0:
+    return _ratio(problem, ev.C, ev.D, sign)
+
+
+def _ratio(problem: Problem, C: float, D: float, sign: float) -> float:
+    """``pref C / (sD)^p``, infinite when the stroke swims the wrong way (``sD <= 0``)."""
+    if sign * D <= 0:
         return np.inf
-    return problem.prefactor() * ev.C / (sign * ev.D) ** problem.power
+    return problem.prefactor() * C / (sign * D) ** problem.power
 
 
 def optimize_stroke(*args, **kwargs) -> OptimizeResult:
@@ -624,8 +630,7 @@ def _optimize_ratio(problem, q, ev, sign, max_iter, tol, kkt_tol, max_step, min_
             q_new -= np.maximum(over, 0.0) @ G
         C_new, D_new, red = discrete.values_and_reduction(
             problem.model, q_new, problem.cost_period, problem.params, problem.cost)
-        merit_new = problem.prefactor() * C_new / (sign * D_new) ** problem.power if (
-            sign * D_new > 0) else np.inf
+        merit_new = _ratio(problem, C_new, D_new, sign)
         ratio = _gain(problem, merit, merit_new) / predicted
         if ratio > 0.1:
             q, merit = q_new, merit_new

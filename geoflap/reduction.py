@@ -97,8 +97,8 @@ def reduce(
 ) -> Reduced:
     """Evaluate ``A``, ``M`` and their derivatives up to ``order`` (0 to 3) at ``theta``.
 
-    ``lower``: a :class:`Reduced` of order >= 1 already evaluated at the same ``theta`` (and
-    frame and parameters); its orders are reused, only the higher ones are computed.
+    ``lower``: an order-1 result of this function at the same ``theta`` (and frame and
+    parameters), which keeps its blocks; its orders are reused and only orders 2-3 computed.
     """
     m, fr = resolve_frame(model, frame)
     th = as_shapes(theta)

@@ -97,7 +97,9 @@ class NodeQP:
     #: then computes the step exactly, so a loose tolerance does. ``fast``: no Ruiz
     #: equilibration (on these QPs, whose Hessian spans ~12 decades, it makes ADMM 2.5x
     #: slower), tolerance 1e-4 and a capped iteration count; ``robust``: OSQP's defaults at
-    #: a tight tolerance, for the few QPs the first leaves unsolved. OSQP's own polishing
+    #: a tight tolerance, for the few QPs the first leaves unsolved; ``faces``: ``fast``
+    #: with fewer iterations, for :meth:`solve_on_faces`, which restarts :func:`face_step`
+    #: from ADMM's multipliers whether or not it has converged. OSQP's own polishing
     #: stays on (its active set guess is better than the raw ADMM iterate's) whenever some
     #: constraint was active at the last QP; with none, it would only print a notice.
     SETTINGS = {
