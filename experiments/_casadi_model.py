@@ -16,15 +16,10 @@ module dictionary that maps the elementary functions onto CasADi's. Then, with `
 
 from __future__ import annotations
 
-import sys
-from pathlib import Path
-
 import casadi as ca
 import numpy as np
 
-from geoflap.params import PAPER, LinkParams
-
-_DERIVATIONS = Path(__file__).resolve().parent.parent / "derivations"
+from geoflap.model.params import PAPER, LinkParams
 
 # everything the lambdified SymPy code may call, mapped onto CasADi
 _CASADI_MODULE = {
@@ -35,11 +30,10 @@ _CASADI_MODULE = {
 
 def inertia_function(params: LinkParams = PAPER) -> ca.Function:
     """CasADi function ``theta (2) -> (A (1x2), M (2x2))`` of the flapper's middle frame."""
-    if str(_DERIVATIONS) not in sys.path:
-        sys.path.insert(0, str(_DERIVATIONS))
     import sympy as sp
-    from chain import THETA, inertia_blocks
-    from models import FLAPPER4
+
+    from geoflap.model.derive.chain import THETA, inertia_blocks
+    from geoflap.model.derive.specs import FLAPPER4
 
     loc, cpl, shp = inertia_blocks(FLAPPER4, "middle")
     link = FLAPPER4.links[0]

@@ -17,9 +17,9 @@ import numpy as np
 from _strokes import random_ellipses
 from scipy.integrate import solve_ivp
 
-from geoflap import fourier
-from geoflap.connection import connection
-from geoflap.displacement import displacement_area, displacement_line
+from geoflap.dynamics.displacement import displacement_area, displacement_line
+from geoflap.geometry import fourier
+from geoflap.geometry.local_connection import connection
 
 
 def ivp_displacement(samples: np.ndarray) -> float:

@@ -15,17 +15,15 @@ from __future__ import annotations
 
 import argparse
 import dataclasses
-import sys
 import time
 import types
 from concurrent.futures import ProcessPoolExecutor
-from pathlib import Path
 
 import numpy as np
 from _strokes import random_ellipses
 
-from geoflap.efficiency import evaluate
-from geoflap.models import get_model
+from geoflap.dynamics.efficiency import evaluate
+from geoflap.model.registry import get_model
 
 
 def batched(strokes: np.ndarray, model="flapper4", workers: int = 1) -> np.ndarray:
@@ -35,10 +33,10 @@ def batched(strokes: np.ndarray, model="flapper4", workers: int = 1) -> np.ndarr
 
 def lambdified_model():
     """flapper4 whose forward frame is fed by sympy.lambdify of unsimplified expressions."""
-    sys.path.insert(0, str(Path(__file__).resolve().parent.parent / "derivations"))
     import sympy as sp
-    from chain import THETA, inertia_blocks
-    from models import FLAPPER4
+
+    from geoflap.model.derive.chain import THETA, inertia_blocks
+    from geoflap.model.derive.specs import FLAPPER4
 
     loc, cpl, shp = inertia_blocks(FLAPPER4, "middle")
     link = FLAPPER4.links[0]

@@ -5,12 +5,13 @@
 Needs the ``bench`` extra (``casadi``). The problem, identical for all solvers: decision ``q``
 (N nodes, period 1), objective ``f(q) = W_1(q) / D(q)^4`` (the speed objective
 ``U^3 W_1 / D^4`` at ``U = 1``; discrete torque effort ``W_1`` and midpoint displacement ``D``
-of :mod:`geoflap.discrete`), constraints ``G q_k <= h`` of the diamond at every node.
+of :mod:`geoflap.optimize.transcription`), constraints ``G q_k <= h`` of the diamond at every node.
 
-* SCP: :func:`geoflap.optimize.optimize_stroke` (``max_iter=300``); its ``discrete_value``
+* SCP: :func:`geoflap.optimize.scp.optimize_stroke` (``max_iter=300``); its ``discrete_value``
   is ``f``;
 * SLSQP: ``scipy.optimize.minimize(method='SLSQP')`` with ``f`` and its exact gradient from
-  :mod:`geoflap.discrete` (``grad W_1 = 2 J^T r``), the linear constraints with their constant
+  :mod:`geoflap.optimize.transcription` (``grad W_1 = 2 J^T r``), the linear constraints with their
+  constant
   Jacobian, ``ftol=1e-16``, ``maxiter=20000``. SLSQP minimises ``f / f(q_0)``: on the raw
   ``f`` (about 1e8 at the starts) its first QP fails ("Inequality constraints incompatible")
   from most starts. Its ``ftol`` is absolute on that scaled value; with ``ftol=1e-12`` it
@@ -53,10 +54,10 @@ from _strokes import random_ellipses
 from scipy.optimize import minimize, nnls
 from threadpoolctl import threadpool_limits
 
-from geoflap import discrete
-from geoflap.admissible import diamond
-from geoflap.optimize import Problem, optimize_stroke
-from geoflap.stroke import Stroke
+from geoflap.admissible.region import diamond
+from geoflap.optimize import transcription as discrete
+from geoflap.optimize.scp import Problem, optimize_stroke
+from geoflap.stroke.stroke import Stroke
 
 MODEL = "flapper4"
 REL_GOAL = 1e-6
@@ -106,7 +107,7 @@ def starts(count: int, nodes: int) -> list[tuple[str, np.ndarray]]:
 
 
 def geoflap_f(q: np.ndarray) -> tuple[float, np.ndarray]:
-    """``f = W_1 / D^4`` and its exact gradient (2N,), from geoflap.discrete."""
+    """``f = W_1 / D^4`` and its exact gradient (2N,), from geoflap.optimize.transcription."""
     res = discrete.torque_residuals(MODEL, q, 1.0)
     D, gD = discrete.displacement(MODEL, q)
     W = float(res.r @ res.r)
@@ -264,7 +265,7 @@ def main() -> None:
     err = check_same_problem(fun, [q for _, q in cases], np.random.default_rng(1))
     print(f"discretised speed problem f = W_1/D^4: flapper4, paper parameters, N = {n} nodes, "
           f"diamond at every node")
-    print(f"CasADi f, W_1, D vs geoflap.discrete at {len(cases)} starts + perturbations: "
+    print(f"CasADi f, W_1, D vs transcription at {len(cases)} starts + perturbations: "
           f"max relative difference {err:.1e}")
     if err > 1e-10:
         raise SystemExit("the CasADi transcription is not the same problem (> 1e-10)")
@@ -282,7 +283,7 @@ def main() -> None:
                 "IPOPT-s": lambda q0=q0: run_ipopt(ipopt_s, q0, h),
             }))
 
-    print("\nfinal f = W_1/D^4 (re-evaluated by geoflap.discrete), relative to IPOPT's; max|dq|:"
+    print("\nfinal f = W_1/D^4 (re-evaluated by the transcription), relative to IPOPT's; max|dq|:"
           " distance (rad) of the SCP nodes to IPOPT's up to the problem's symmetries")
     print(f"{'#':>2} {'f SCP':>16} {'f SLSQP':>16} {'f IPOPT':>16} {'SCP/IP-1':>10} "
           f"{'SLSQP/IP-1':>11} {'IP-s/IP-1':>10} {'max|dq|':>9}  symmetry")

@@ -4,7 +4,7 @@
 
 For the speed objective and the distance objective (D0 = 1): the best value of a
 ``--starts``-start scan of random ellipses, and of a scan started from the convex
-relaxation's seeds (:func:`geoflap.seeds.seeds`), with the number of SCP runs and the wall
+relaxation's seeds (:func:`geoflap.relax.seeding.seeds`), with the number of SCP runs and the wall
 time of each (the relaxation's own time included). Goal (issue): the seeded scan reaches the
 brute-force best within 0.1 % with at most a quarter of the SCP runs and less total time.
 """
@@ -14,9 +14,9 @@ from __future__ import annotations
 import argparse
 import time
 
-from geoflap.multistart import scan
-from geoflap.optimize import Problem
-from geoflap.seeds import seeds
+from geoflap.optimize.multistart import scan
+from geoflap.optimize.scp import Problem
+from geoflap.relax.seeding import seeds
 
 
 def main() -> None:

@@ -6,7 +6,7 @@ with rigorous per-triangle bounds (interval arithmetic) and with the sampled est
 flapper4, paper parameters, the diamond, metric length. Prints, per mesh: triangles, the P1
 primal value, the best stroke's D/L (a true lower bound), the dual bound and the certified
 E/D >= U / bound^2 for each kind of per-triangle bound, and the times. The module docstring of
-:mod:`geoflap.bound` quotes this table.
+:mod:`geoflap.relax.bound` quotes this table.
 """
 
 from __future__ import annotations
@@ -14,8 +14,8 @@ from __future__ import annotations
 import argparse
 import time
 
-from geoflap.bound import certified_bound
-from geoflap.relax import Relaxation
+from geoflap.relax.bound import certified_bound
+from geoflap.relax.program import Relaxation
 
 MESHES = ((25, 4, 0.05), (49, 4, 0.05), (73, 4, 0.05), (49, 6, 0.02))
 

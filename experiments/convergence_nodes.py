@@ -13,8 +13,8 @@ from __future__ import annotations
 
 import argparse
 
-from geoflap.optimize import Problem, optimize_stroke
-from geoflap.stroke import Stroke
+from geoflap.optimize.scp import Problem, optimize_stroke
+from geoflap.stroke.stroke import Stroke
 
 
 def main() -> None:

@@ -1,4 +1,4 @@
-"""Admissible-shape polygons and the exact link-collision test (geoflap.admissible)."""
+"""Admissible-shape polygons and the exact link-collision test (geoflap.admissible.region)."""
 
 from __future__ import annotations
 
@@ -9,7 +9,7 @@ import pytest
 import scipy.linalg
 from scipy.spatial import ConvexHull
 
-from geoflap.admissible import (
+from geoflap.admissible.region import (
     Polygon,
     box,
     collision_free,
@@ -22,7 +22,7 @@ from geoflap.admissible import (
     parse_polygon,
     thin_link_set,
 )
-from geoflap.params import LinkParams
+from geoflap.model.params import LinkParams
 
 PI = math.pi
 
@@ -390,7 +390,7 @@ def test_adjacent_links_with_positive_gap_do_not_touch_until_folded():
 
 def _brute_links(params, theta, clearance):
     """Sampling check of collision_free on the ellipses collision_free is meant to test."""
-    from geoflap.models import get_model
+    from geoflap.model.registry import get_model
 
     poses = get_model("flapper4").frame().module.link_poses(*theta, params.l)
     a, b, l = params.a, params.b, params.l

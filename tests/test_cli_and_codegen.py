@@ -10,13 +10,13 @@ import pytest
 from click.testing import CliRunner
 from matplotlib.image import imread
 
-from geoflap import derive
-from geoflap.cli import main
-from geoflap.connection import exterior_derivative
-from geoflap.displacement import net_displacement
-from geoflap.models import get_model
-from geoflap.params import LinkParams
-from geoflap.reduction import reduce
+from geoflap.cli.main import main
+from geoflap.dynamics.displacement import net_displacement
+from geoflap.geometry.local_connection import exterior_derivative
+from geoflap.geometry.reduction import reduce
+from geoflap.model.derive import generate as derive
+from geoflap.model.params import LinkParams
+from geoflap.model.registry import get_model
 
 
 def run(*args: str):
@@ -24,33 +24,31 @@ def run(*args: str):
 
 
 @pytest.fixture(scope="module")
-def generated_dir(tmp_path_factory):
-    """A copy of the committed generated code, to tamper with."""
-    out = tmp_path_factory.mktemp("generated")
-    src = derive.DERIVATIONS.parent / "geoflap" / "_generated"
-    for path in src.glob("*.py"):
-        shutil.copy(path, out / path.name)
-    return out
+def regenerated():
+    """One regeneration from the derivations, shared by the tests that need it (~15 s)."""
+    return derive.generate()
 
 
 @pytest.mark.slow
-def test_committed_generated_code_is_fresh():
-    """Regenerating from derivations/ reproduces the committed files byte for byte."""
-    r = run("derive", "--check")
-    assert r.exit_code == 0, r.output
+def test_committed_generated_code_is_fresh(regenerated):
+    """Regenerating from the derivations reproduces the committed files byte for byte."""
+    assert derive.stale(derive.DEFAULT_OUT, regenerated) == []
 
 
 @pytest.mark.slow
-def test_stale_generated_code_is_detected(generated_dir):
-    target = generated_dir / "flapper4_middle.py"
+def test_stale_generated_code_is_detected(regenerated, tmp_path, monkeypatch):
+    for path in derive.DEFAULT_OUT.glob("*.py"):
+        shutil.copy(path, tmp_path / path.name)
+    target = tmp_path / "flapper4_middle.py"
     target.write_text(target.read_text().replace("c1, s1 = np.cos", "c1, s1 = 1.0 * np.cos", 1))
-    r = run("derive", "--check", "--out", str(generated_dir))
+    monkeypatch.setattr(derive, "generate", lambda: regenerated)
+    r = run("derive", "--check", "--out", str(tmp_path))
     assert r.exit_code == 1
     assert "flapper4_middle.py" in r.output
 
 
 def test_generated_modules_carry_the_source_hash():
-    mod_hash = derive.derivations_module().source_hash()
+    mod_hash = derive.source_hash()
     for frame in get_model("flapper4").frames.values():
         assert frame.module.SOURCE_SHA256 == mod_hash
 
@@ -101,7 +99,7 @@ def test_scalar_fibre_path_and_the_extension_agree_with_the_general_path():
     orders 2 and 3, and ``lower=`` extends an order-1 result instead of recomputing it: both
     give the general Leibniz rule's numbers, and the fused generated passes the separate
     ones'."""
-    from geoflap import reduction
+    from geoflap.geometry import reduction
 
     th = np.random.default_rng(5).uniform(-1.4, 1.4, (9, 2))
     p = LinkParams(b_over_a=0.15, c=0.05)
@@ -175,7 +173,7 @@ def test_evaluate_json_and_errors():
 
 
 def test_evaluate_reads_a_stroke_file(tmp_path):
-    from geoflap.stroke import Stroke
+    from geoflap.stroke.stroke import Stroke
 
     s = Stroke.ellipse([0.2, -0.4], [0.5, 0.3], tilt=0.4, n=128, period=1.5)
     path = s.save(tmp_path / "stroke.json")

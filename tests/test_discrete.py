@@ -6,9 +6,9 @@ import numpy as np
 import pytest
 from conftest import ellipse_samples
 
-from geoflap import discrete
-from geoflap.displacement import net_displacement
-from geoflap.torque import discrete_torques
+from geoflap.dynamics.displacement import net_displacement
+from geoflap.dynamics.torque import discrete_torques
+from geoflap.optimize import transcription as discrete
 
 Q = ellipse_samples(0.4, 0.3, 0.6, 0.4, n=16, tilt=0.3)
 EPS = 1e-6
@@ -108,7 +108,7 @@ def test_holonomy_hessian_matches_second_differences_of_D():
 @pytest.mark.parametrize("cost", ["torque", "energy"])
 def test_cost_and_displacement_are_the_derivative_evaluations_values(model, cost):
     """The optimiser's cheap trial evaluation gives the numbers of the full ones (the
-    torque effort through the torques of :mod:`geoflap.torque`, independently)."""
+    torque effort through the torques of :mod:`geoflap.dynamics.torque`, independently)."""
     T = 0.7
     C, D = discrete.cost_and_displacement(model, Q, T, cost=cost)
     C_full = discrete.cost_hessian(model, Q, T, cost=cost)[0]

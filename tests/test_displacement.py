@@ -7,16 +7,21 @@ import pytest
 from conftest import ellipse_samples, figure_eight
 from scipy import integrate
 
-from geoflap import se2
-from geoflap.connection import connection, curvature, exterior_derivative, total_curvature
-from geoflap.displacement import (
+from geoflap.dynamics.displacement import (
     displacement_area,
     displacement_line,
     displacement_polygon,
     holonomy,
     net_displacement,
 )
-from geoflap.params import LinkParams
+from geoflap.geometry import se2
+from geoflap.geometry.local_connection import (
+    connection,
+    curvature,
+    exterior_derivative,
+    total_curvature,
+)
+from geoflap.model.params import LinkParams
 
 STROKES = [
     ellipse_samples(0.4, 0.3, 0.6, 0.4),
@@ -157,7 +162,7 @@ def test_magnus_integrator_is_fourth_order():
 def test_holonomy_against_solve_ivp_on_reconstruction():
     """The Magnus integrator against an adaptive RK on g' = g xi in matrix form."""
     s = ellipse_samples(0.5, -0.3, 0.8, 0.6, n=128)
-    from geoflap import fourier
+    from geoflap.geometry import fourier
 
     def rhs(t, y):
         g = y.reshape(3, 3)

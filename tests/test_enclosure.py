@@ -1,4 +1,4 @@
-"""Interval arithmetic (geoflap.interval) against mpmath's, the generated polynomial pieces
+"""Interval arithmetic (geoflap.relax.interval) against mpmath's, the generated polynomial pieces
 against the float pipeline, and the per-triangle enclosures against dense samples."""
 
 from __future__ import annotations
@@ -7,16 +7,16 @@ import mpmath
 import numpy as np
 import pytest
 
-from geoflap import interval
-from geoflap.admissible import diamond
-from geoflap.bound import certified_bound
-from geoflap.connection import forward_curvature
-from geoflap.interval import Interval
-from geoflap.mesh import _sub_lattice, build_mesh, triangle_enclosures
-from geoflap.models import get_model
-from geoflap.params import PAPER
-from geoflap.reduction import reduce
-from geoflap.relax import Field, Relaxation, model_field
+from geoflap.admissible.region import diamond
+from geoflap.geometry.local_connection import forward_curvature
+from geoflap.geometry.reduction import reduce
+from geoflap.model.params import PAPER
+from geoflap.model.registry import get_model
+from geoflap.relax import interval
+from geoflap.relax.bound import certified_bound
+from geoflap.relax.interval import Interval
+from geoflap.relax.mesh import _sub_lattice, build_mesh, triangle_enclosures
+from geoflap.relax.program import Field, Relaxation, model_field
 
 RNG = np.random.default_rng(7)
 
@@ -166,7 +166,7 @@ def test_interval_check_of_the_dual_agrees_with_the_float_check():
     up by at most 1e-8 relative, and refuses a metric factor that is too small."""
     from dataclasses import replace
 
-    from geoflap.bound import _Dual
+    from geoflap.relax.bound import _Dual
 
     rel = Relaxation("flapper4", None, 9, refine=0)
     tb = triangle_enclosures(rel.mesh, rel.field, 4)

@@ -1,4 +1,5 @@
-"""The paper's figures (geoflap.figures) and their commands (geoflap plot ..., geoflap animate):
+"""The paper's figures (geoflap.plot.figures) and their commands (geoflap plot ..., geoflap
+animate):
 non-trivial images, data inside the axes, and the drawn geometry equal to the physics."""
 
 from __future__ import annotations
@@ -16,13 +17,14 @@ from matplotlib.image import imread  # noqa: E402
 from matplotlib.patches import Ellipse  # noqa: E402
 from PIL import Image  # noqa: E402
 
-from geoflap import figures, se2  # noqa: E402
-from geoflap.cli import main  # noqa: E402
-from geoflap.displacement import holonomy, net_displacement  # noqa: E402
-from geoflap.models import get_model  # noqa: E402
-from geoflap.params import PAPER, LinkParams  # noqa: E402
-from geoflap.plots import save_figure  # noqa: E402
-from geoflap.stroke import Stroke  # noqa: E402
+from geoflap.cli.main import main  # noqa: E402
+from geoflap.dynamics.displacement import holonomy, net_displacement  # noqa: E402
+from geoflap.geometry import se2  # noqa: E402
+from geoflap.model.params import PAPER, LinkParams  # noqa: E402
+from geoflap.model.registry import get_model  # noqa: E402
+from geoflap.plot import figures
+from geoflap.plot.shape_space import save_figure  # noqa: E402
+from geoflap.stroke.stroke import Stroke  # noqa: E402
 
 FLAPPER = Stroke.ellipse([0.4, 0.3], [0.6, 0.4])
 CHAIN = Stroke.ellipse([0.2, -0.1], [0.8, 0.6], tilt=0.3, n=120)  # N not a multiple of 8

@@ -15,10 +15,10 @@ import numpy as np
 import pytest
 from click.testing import CliRunner
 
-from geoflap import multistart
-from geoflap.admissible import box
-from geoflap.cli import main
-from geoflap.multistart import (
+from geoflap.admissible.region import box
+from geoflap.cli.main import main
+from geoflap.optimize import multistart
+from geoflap.optimize.multistart import (
     StartResult,
     cluster,
     initial_strokes,
@@ -26,8 +26,8 @@ from geoflap.multistart import (
     run_start,
     scan,
 )
-from geoflap.optimize import Problem, Status
-from geoflap.stroke import Stroke
+from geoflap.optimize.scp import Problem, Status
+from geoflap.stroke.stroke import Stroke
 
 SMALL = {"starts": 4, "nodes": 16, "max_iter": 30, "seed": 0, "progress": False}
 CLI_SMALL = ["--cost", "energy", "--starts", "4", "--nodes", "16", "--max-iter", "30",

@@ -7,15 +7,15 @@ import types
 import numpy as np
 import pytest
 
-from geoflap import discrete
-from geoflap.admissible import box, diamond
-from geoflap.efficiency import evaluate
-from geoflap.frontier import trace_frontier
-from geoflap.models import Frame, Model
-from geoflap.multistart import loop_distance
-from geoflap.optimize import Problem, Status, optimize_stroke
-from geoflap.smallstroke import infimum, optimal_small_stroke, small_stroke_limit
-from geoflap.stroke import Stroke
+from geoflap.admissible.region import box, diamond
+from geoflap.analysis.frontier import trace_frontier
+from geoflap.analysis.smallstroke import infimum, optimal_small_stroke, small_stroke_limit
+from geoflap.dynamics.efficiency import evaluate
+from geoflap.model.registry import Frame, Model
+from geoflap.optimize import transcription as discrete
+from geoflap.optimize.multistart import loop_distance
+from geoflap.optimize.scp import Problem, Status, optimize_stroke
+from geoflap.stroke.stroke import Stroke
 
 F0 = 0.8
 
@@ -69,8 +69,8 @@ def _constant_model(F0: float = F0) -> Model:
 
 
 def test_constant_model_has_the_intended_metric_and_curvature():
-    from geoflap.connection import forward_curvature
-    from geoflap.reduction import reduce
+    from geoflap.geometry.local_connection import forward_curvature
+    from geoflap.geometry.reduction import reduce
 
     m = _constant_model()
     th = np.random.default_rng(0).uniform(-1, 1, (5, 2))
@@ -148,7 +148,7 @@ def test_reach_is_the_linear_program_optimum():
     polygon."""
     from scipy.optimize import linprog
 
-    from geoflap.optimize import _reach
+    from geoflap.optimize.scp import _reach
 
     G, h = diamond().inequalities()
     rng = np.random.default_rng(3)
@@ -302,7 +302,7 @@ def test_osqp_messages_do_not_reach_standard_output(capsys, monkeypatch):
     """OSQP prints some notices and polishing failures to ``sys.stdout`` even with
     ``verbose=False``; ``optimize_stroke`` mutes them (``--json`` output stays one JSON
     object) and restores ``sys.stdout`` afterwards, also after an error."""
-    import geoflap.optimize as opt
+    import geoflap.optimize.scp as opt
 
     _osqp_that_talks()
     assert "polishing" in capsys.readouterr().out.lower()  # the premise

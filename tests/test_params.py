@@ -6,7 +6,7 @@ import math
 
 import pytest
 
-from geoflap.params import LinkParams
+from geoflap.model.params import LinkParams
 
 
 @pytest.mark.parametrize(

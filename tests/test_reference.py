@@ -14,14 +14,19 @@ import pytest
 import reference as ref
 from scipy.integrate import dblquad
 
-from geoflap import se2
-from geoflap.connection import connection, curvature, exterior_derivative, total_curvature
-from geoflap.params import PAPER, LinkParams
-from geoflap.reduction import reduce
+from geoflap.geometry import se2
+from geoflap.geometry.local_connection import (
+    connection,
+    curvature,
+    exterior_derivative,
+    total_curvature,
+)
+from geoflap.geometry.reduction import reduce
+from geoflap.model.params import PAPER, LinkParams
 
-HAS_DISPLACEMENT = importlib.util.find_spec("geoflap.displacement") is not None
+HAS_DISPLACEMENT = importlib.util.find_spec("geoflap.dynamics.displacement") is not None
 needs_displacement = pytest.mark.skipif(
-    not HAS_DISPLACEMENT, reason="geoflap.displacement not importable yet"
+    not HAS_DISPLACEMENT, reason="geoflap.dynamics.displacement not importable yet"
 )
 
 PARAM_SETS = [
@@ -321,7 +326,7 @@ def flapper_net_motion(p: LinkParams, th, thd, T: float = 1.0, base: int = 0):
 @pytest.mark.parametrize("i", [0, 1, 3], ids=[PARAM_IDS[i] for i in (0, 1, 3)])
 def test_flapper_displacement_against_full_lagrangian(i):
     p = PARAM_SETS[i]
-    from geoflap.displacement import displacement_line
+    from geoflap.dynamics.displacement import displacement_line
 
     th, thd = ellipse_stroke()
     D_ref, sideways, rotation = flapper_net_motion(p, th, thd)
@@ -338,7 +343,7 @@ def test_flapper_displacement_against_full_lagrangian(i):
 def test_flapper_does_not_move_in_vacuum():
     """Without fluid the centre of mass stays put, so a closed stroke of a symmetric body
     gives no net motion (rho_f = 0)."""
-    from geoflap.displacement import displacement_line
+    from geoflap.dynamics.displacement import displacement_line
 
     p = PARAM_SETS[2]
     assert p.rho_f == 0
@@ -361,7 +366,7 @@ def test_flapper_reference_motion_is_independent_of_base_and_period():
 
 @needs_displacement
 def test_displacement_retiming_reversal_and_reciprocal_strokes():
-    from geoflap.displacement import displacement_line
+    from geoflap.dynamics.displacement import displacement_line
 
     n = 256
     s = np.arange(n) / n
@@ -380,7 +385,7 @@ def test_displacement_retiming_reversal_and_reciprocal_strokes():
 def test_chain3_line_integral_against_reference_connection():
     """SE(2) frames: ``-closed integral of A . dtheta`` with the reference connection (an
     exact quadrature: trapezoid on a periodic integrand with the analytic derivative)."""
-    from geoflap.displacement import displacement_line
+    from geoflap.dynamics.displacement import displacement_line
 
     p = PARAM_SETS[1]
     m = ref_model("chain3", p)
@@ -426,7 +431,7 @@ def test_symmetric_two_and_three_link_chains_do_not_move():
 
 def _has_holonomy() -> bool:
     try:
-        return hasattr(importlib.import_module("geoflap.displacement"), "holonomy")
+        return hasattr(importlib.import_module("geoflap.dynamics.displacement"), "holonomy")
     except ImportError:
         return False
 
@@ -434,12 +439,12 @@ def _has_holonomy() -> bool:
 HAS_HOLONOMY = _has_holonomy()
 
 
-@pytest.mark.skipif(not HAS_HOLONOMY, reason="geoflap.displacement.holonomy not available")
+@pytest.mark.skipif(not HAS_HOLONOMY, reason="geoflap.dynamics.displacement.holonomy not available")
 @pytest.mark.parametrize("model,frame", [("flapper4", "middle"), ("flapper4", "link3"),
                                          ("chain3", "middle")])
 def test_holonomy_against_full_lagrangian(model, frame):
     """The SE(2) net motion of the body frame (and of the named points) per stroke."""
-    from geoflap.displacement import holonomy
+    from geoflap.dynamics.displacement import holonomy
 
     p = PARAM_SETS[1]
     m = ref_model(model, p)
@@ -495,7 +500,7 @@ def test_full_lagrangian_torques(model):
     assert np.abs(reduced_torques(r.M, r.dM, thetadot, T) - tau_theta).max() < 1e-8 * scale
     # geoflap's public torques: (a) spectral inverse dynamics on samples of the same stroke,
     # (b) the discrete Euler-Lagrange torques, which converge at second order in T/N
-    from geoflap.torque import discrete_torques, torques
+    from geoflap.dynamics.torque import discrete_torques, torques
 
     assert np.abs(torques(model, shapes, T, p) - tau_theta).max() < 1e-8 * scale
     assert np.abs(discrete_torques(model, shapes, T, p) - tau_theta).max() < 2e-2 * scale

@@ -1,4 +1,4 @@
-"""Convex relaxation (geoflap.relax): exact answers for a constant density, the coarea
+"""Convex relaxation (geoflap.relax.program): exact answers for a constant density, the coarea
 identities of the level-set code, seeds, and the certified bound against random strokes."""
 
 from __future__ import annotations
@@ -12,9 +12,9 @@ import pytest
 from click.testing import CliRunner
 from conftest import ellipse_samples
 
-from geoflap.admissible import box, diamond
-from geoflap.cli import main
-from geoflap.displacement import net_displacement
+from geoflap.admissible.region import box, diamond
+from geoflap.cli.main import main
+from geoflap.dynamics.displacement import net_displacement
 from geoflap.relax import (
     Field,
     Relaxation,
@@ -26,7 +26,7 @@ from geoflap.relax import (
     model_field,
     seeds,
 )
-from geoflap.stroke import Stroke
+from geoflap.stroke.stroke import Stroke
 
 
 def constant_field(value: float) -> Field:

@@ -10,9 +10,9 @@ from click.testing import CliRunner
 from matplotlib.image import imread
 from PIL import Image
 
-from geoflap.cli import main
-from geoflap.efficiency import evaluate
-from geoflap.stroke import Stroke
+from geoflap.cli.main import main
+from geoflap.dynamics.efficiency import evaluate
+from geoflap.stroke.stroke import Stroke
 
 FILES = ["report.md", "report.json", "smallstroke.png", "frontier.png", "fig4_speed.png",
          "fig5_snapshots.png", "fig6a_tips.png", "fig6b_displacement.png", "swim.gif",

@@ -7,7 +7,7 @@ import json
 import pytest
 from click.testing import CliRunner
 
-from geoflap.cli import main
+from geoflap.cli.main import main
 from geoflap.relax import seeds
 
 
@@ -27,9 +27,9 @@ def test_optimize_from_relaxation_seeds(tmp_path):
 
 
 def test_scan_from_given_initial_strokes_runs_exactly_those():
-    from geoflap.multistart import scan
-    from geoflap.optimize import Problem
-    from geoflap.stroke import Stroke
+    from geoflap.optimize.multistart import scan
+    from geoflap.optimize.scp import Problem
+    from geoflap.stroke.stroke import Stroke
 
     given = [Stroke.ellipse([0.4, 0.3], [0.5, 0.3], n=16),
              Stroke.ellipse([-0.4, 1.0], [0.3, -0.2], n=16),

@@ -10,10 +10,10 @@ import numpy as np
 import pytest
 from scipy.special import ellipe
 
-from geoflap.displacement import displacement_line
-from geoflap.params import PAPER
-from geoflap.reduction import reduce
-from geoflap.stroke import Stroke
+from geoflap.dynamics.displacement import displacement_line
+from geoflap.geometry.reduction import reduce
+from geoflap.model.params import PAPER
+from geoflap.stroke.stroke import Stroke
 
 MODEL = "flapper4"
 
@@ -374,7 +374,7 @@ def test_check_admissible_reports_indices_and_distances():
     small = Stroke.ellipse((0.0, 0.0), (2.0, 1.0), n=64)
     assert small.is_admissible()
     assert np.all(small.check_admissible() == 0)
-    from geoflap.admissible import box
+    from geoflap.admissible.region import box
 
     assert not small.is_admissible(box((-1.5, -1.5), (1.5, 1.5)))
     with pytest.raises(ValueError, match=r"tol must be a number >= 0.*-1"):

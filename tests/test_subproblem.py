@@ -7,8 +7,8 @@ import osqp
 import pytest
 import scipy.sparse as sparse
 
-import geoflap.subproblem as sub
-from geoflap.admissible import Polygon, diamond
+import geoflap.optimize.qp as sub
+from geoflap.admissible.region import Polygon, diamond
 
 N = 12
 

@@ -6,18 +6,18 @@ import numpy as np
 import pytest
 from conftest import ellipse_samples
 
-from geoflap import fourier
-from geoflap.displacement import net_displacement
-from geoflap.efficiency import evaluate
-from geoflap.params import LinkParams
-from geoflap.simulate import simulate
-from geoflap.torque import (
+from geoflap.dynamics.displacement import net_displacement
+from geoflap.dynamics.efficiency import evaluate
+from geoflap.dynamics.simulation import simulate
+from geoflap.dynamics.torque import (
     christoffel,
     discrete_torques,
     energy_cost,
     torque_effort,
     torques,
 )
+from geoflap.geometry import fourier
+from geoflap.model.params import LinkParams
 
 STROKE = ellipse_samples(0.4, 0.3, 0.9, 0.6, n=256, tilt=0.3)
 
@@ -35,7 +35,7 @@ def test_discrete_torques_converge_at_second_order(model):
 
 def test_christoffel_reproduces_the_geodesic_form():
     """``tau = M (thetaddot + Gamma^i_jk thetadot^j thetadot^k)`` with the second kind."""
-    from geoflap.reduction import reduce
+    from geoflap.geometry.reduction import reduce
 
     vel = fourier.spectral_derivative(STROKE) / 2.0
     acc = fourier.spectral_derivative(fourier.spectral_derivative(STROKE)) / 4.0
@@ -161,7 +161,7 @@ def test_bad_input_is_named(call, match):
 
 def test_blocked_and_threaded_batches_equal_one_block():
     """Large batches are split into cache-sized blocks, optionally on threads."""
-    import geoflap.efficiency as ef
+    import geoflap.dynamics.efficiency as ef
 
     rng = np.random.default_rng(2)
     n = 40

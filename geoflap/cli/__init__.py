@@ -1,0 +1,1 @@
+"""The ``geoflap`` command line; the entry point is :func:`geoflap.cli.main.main`."""

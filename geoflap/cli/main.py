@@ -1,0 +1,31 @@
+"""The ``geoflap`` command line (click): one group, one module per command group.
+
+Every command takes the physical parameters the same way: ``--a --b-over-a --c --rho-s
+--rho-f`` (paper defaults 1, 0.1, 0, 1, 1). Heavy libraries are imported inside the commands,
+so ``geoflap --help`` answers at once.
+"""
+
+from __future__ import annotations
+
+import click
+
+from geoflap.cli import analysis, figures, model, optimize, relax
+
+
+@click.group()
+@click.version_option(package_name="geoflap")
+def main() -> None:
+    """Geometric mechanics of swimming in a perfect fluid (Ross 2006 and beyond)."""
+
+
+main.add_command(model.derive)
+main.add_command(model.curvature)
+main.add_command(model.connection)
+main.add_command(model.evaluate)
+main.add_command(analysis.smallstroke)
+main.add_command(analysis.frontier)
+main.add_command(analysis.reproduce)
+main.add_command(figures.plot)
+main.add_command(figures.animate_command)
+main.add_command(optimize.optimize)
+main.add_command(relax.relax)

@@ -1,0 +1,350 @@
+"""A certified bound on distance per length, hence on effort per distance, for every stroke in
+a convex polygon: the dual (Raviart-Thomas) calibration of the relaxation
+(:mod:`geoflap.relax.program`,
+whose notation this module uses: ``F``, ``M``, ``phi``, ``phi°``, ``TV_M``, ``Per_M``,
+``Lambda_+-``).
+
+Theorem (effort per distance). Let a closed stroke in ``P`` of period ``T`` have net motion
+``D > 0``, metric length ``L`` and mechanical-energy cost ``E = integral_0^T thetadot^T M
+thetadot dt`` (:func:`geoflap.dynamics.torque.energy_cost`), and let it swim at mean speed ``U =
+D/T``.
+Then ``D/L <= Lambda`` and ``E/D >= U L^2/D^2 >= U / Lambda^2``; the bound is approached by the
+boundaries of optimal regions of the ratio program run at constant metric speed.
+
+Proof. (1) Cauchy-Schwarz: ``L = integral |thetadot|_M dt <= sqrt(T E)``, so ``E >= L^2/T``,
+with equality exactly at constant metric speed; with ``T = D/U``, ``E/D >= L^2 U / D^2``.
+(2) Let ``w`` be the winding function of the loop ``gamma`` (integer-valued, bounded, zero off
+``gamma``'s hull, so supported in ``P``, which is convex). Stokes (PHYSICS.md) gives
+``D = integral F w``. For a ``C^1`` field ``psi`` with ``phi°(psi) <= 1``, Green's theorem gives
+``integral w div psi = closed integral psi . nu |gamma'| dt`` with ``nu`` the unit right
+normal of ``gamma``, and ``psi . nu <= phi°(psi) phi(nu)``, ``phi(nu) |gamma'| = |gamma'|_M``;
+taking the supremum over ``psi``, ``TV_M(w) <= L``. (3) Layer cake: ``w = sum_{k >= 1} 1_{E_k} -
+sum_{k >= 1} 1_{E_-k}`` with ``E_k = {w >= k}``, ``E_-k = {w <= -k}`` (finitely many are
+nonempty). The coarea formula for the integer-valued ``w`` gives ``TV_M(w) = sum_k Per_M(E_k)
++ sum_k Per_M(E_-k)`` (for ``s`` in ``(k - 1, k)`` the set ``{w > s}`` is ``E_k``, or the
+complement of ``E_-(1-k)``, which has the same perimeter). Hence
+``D = sum_k integral_{E_k} F + sum_k integral_{E_-k} (-F) <= Lambda_+ sum Per_M(E_k) +
+Lambda_- sum Per_M(E_-k) <= Lambda TV_M(w) <= Lambda L``. (4) Combining, ``E/D >= U L^2/D^2 >=
+U/Lambda^2``. For any ``eps > 0`` a region ``E`` with ``+-integral_E F >= (Lambda - eps)
+Per_M(E)``, smoothed (its boundary approximated by smooth loops, which changes ``D`` and ``L``
+by as little as we like) and run at constant metric speed, is ``eps``-optimal. QED. (The same
+holds for any convex ``P``; for the flapper ``F`` is odd and the diamond symmetric, so
+``Lambda_+ = Lambda_-``.)
+
+The dual discretisation, and what it does to validity
+-----------------------------------------------------
+The primal (P1) ``Lambda_h`` of :class:`geoflap.relax.program.Relaxation` is achievable and below
+``Lambda``, not an upper bound. The upper bound is a Raviart-Thomas (RT0) calibration on the
+same triangulation (:mod:`geoflap.relax.mesh`): if a vector field ``sigma`` on ``P`` has
+``phi°(sigma) <= 1`` and ``div sigma >= lambda F`` (``lambda > 0``), then for every region
+``E``: ``integral_E F <= (1/lambda) integral_E div sigma = (1/lambda) closed integral_{dE}
+sigma . n <= Per_M(E) / lambda``, so ``Lambda_+ <= 1/lambda``. RT0 fields have continuous
+normal flux across edges (so ``div sigma`` is a function, constant per triangle, and the
+divergence theorem holds) and are affine on each triangle, so ``phi°(sigma) <= 1`` on a
+triangle follows from the three vertex values once ``M/det M`` is bounded above on the
+triangle by one matrix ``(1 + eta_T) M_T/det M_T``. With ``F`` replaced by an upper bound
+``Fbar_T`` of ``F`` on each triangle, maximising ``lambda`` is a cone program whose answer
+``1/lambda`` is a true *upper* bound on ``Lambda_+`` (its implied discrete TV
+*under*-estimates length). The solver's field is checked a posteriori in NumPy (rescaled to
+satisfy ``phi° <= 1`` exactly at the vertices, then the largest valid ``lambda`` is computed in
+closed form), so solver tolerances cannot spoil it. ``Fbar_T`` and ``eta_T`` come, by
+default, from interval arithmetic (:func:`geoflap.relax.mesh.triangle_enclosures`: the generated
+polynomial pieces of ``F`` and ``M/det M`` enclosed over ``split x split`` sub-boxes of each
+triangle with outward rounding, :mod:`geoflap.relax.enclosure`), and the a posteriori check then
+runs in interval arithmetic too (``_Dual._interval_check``: the RT0 field's vertex values and
+divergence, the metric factor, proved to dominate ``(1 + eta_T) Q_T``, and ``lambda``), so the
+bound is a proof up to the accuracy of the C library's ``cos`` and ``sin`` (within one ulp;
+the enclosures allow two). ``Bound.rigorous`` is then ``True``. For fields without an
+enclosure, or with ``rigorous=False``, they are estimates: ``F`` and ``M`` sampled on a
+barycentric lattice in each triangle plus a margin for what lies between the samples (twice
+the linear-interpolation error bound ``max |d^T H d| / 6``, the Hessian term estimated by
+second differences; :func:`geoflap.relax.mesh.triangle_bounds`). For a constant ``F`` and the
+Euclidean metric those margins vanish and that bound is rigorous too.
+
+Measured (``experiments/bound_table.py``: flapper4, paper parameters, diamond,
+``'metric'``; ``grid`` lattice points across the diamond, graded ``refine`` rounds where
+``F`` oscillates by more than ``tol max |F|``; CLARABEL, 2 cores; the best stroke is the
+smoothed boundary of the best region at constant metric speed, its ``D/L`` exact, so a true
+lower bound on ``Lambda``; "rigorous": interval enclosures, ``split = 8``; "sampled": the
+estimates, ``sub = 4``; times: relaxation and sampled bound, then the rigorous bound)::
+
+    grid refine  tol  triangles     P1  stroke D/L  sampled E/D >=  rigorous E/D >=  time s
+      25    4   0.05      8564  0.21218     0.21711  0.25457  15.43   0.25823  15.00   3 + 13
+      49    4   0.05     12182  0.21260     0.21702  0.24606  16.52   0.24862  16.18   6 + 20
+      73    4   0.05     15212  0.21290     0.21705  0.24308  16.92   0.24530  16.62   8 + 27
+      49    6   0.02     61935  0.21545     0.21725  0.22839  19.17   0.22927  19.02  56 + 141
+
+So, proved: ``0.2173 <= Lambda <= 0.2293``, and the least effort per distance at ``U = 1``
+lies in ``[19.02, 21.19]`` (the best stroke's ``E/D``). The sampled estimates, the figure
+quoted before the enclosures existed, are 1-3 % tighter: their margin is generous for ``F``
+(the rigorous ``Fbar_T`` is often *below* the sampled one) and the metric's is a little
+optimistic (on the first mesh: rigorous ``F`` with the sampled metric gives 15.11, the
+sampled ``F`` with the rigorous metric 15.33). Testing the metric entry by entry on an
+interval matrix instead of by the determinant's mean-value form gave 14.01 and 18.60 on the
+first and last meshes. The P1 value is *beaten* by its own smoothed stroke (by 2 % on the
+coarser meshes): the primal discretisation over-estimates length, as stated in
+:mod:`geoflap.relax.program`, so ``Lambda_h`` is an approximation from below, not a bound. The dual
+bound converges slowly (first order in the triangle size, dominated by the per-triangle
+maxima of ``F`` near the corner ``(0, +-pi)`` and of the metric); refinement, not the base
+grid, moves it. Random admissible ellipses reach at most ``D/L = 0.177``.
+"""
+
+from __future__ import annotations
+
+import math
+import numbers
+import time
+from dataclasses import dataclass
+
+import cvxpy as cp
+import numpy as np
+import scipy.sparse as sp
+
+from geoflap.admissible.region import Polygon
+from geoflap.model.params import PAPER, LinkParams
+from geoflap.model.registry import Model
+from geoflap.relax.field import Field
+from geoflap.relax.interval import Interval
+from geoflap.relax.mesh import Mesh, TriangleBounds, triangle_bounds, triangle_enclosures
+from geoflap.relax.program import Relaxation, Status, solve_cone
+from geoflap.relax.seeding import Seed, extract_seed
+from geoflap.validate import check_int
+
+__all__ = ["Bound", "certified_bound"]
+
+# Relaxation of the dual's F < 0 rows, so the solver's slack cannot break the a-posteriori check.
+_DUAL_SLACK = 1e-6
+
+
+@dataclass(frozen=True)
+class Bound:
+    """Item 3 of the relaxation: ``Lambda = sup |D|/L`` over all strokes in the polygon.
+
+    ``ratio``: the certified upper bound on ``Lambda`` (dual RT0 calibration, checked a
+    posteriori; ``verified`` says so); ``ratio_lower``: the primal (P1) value, achievable up
+    to quadrature; ``upper``/``lower``: per direction ``{+1: ..., -1: ...}``.
+    ``speed_objective = U / ratio^2`` is a lower bound on the effort per distance ``E/D`` of
+    every stroke swimming at mean speed ``U`` (the certified minimum);
+    ``speed_objective_achievable = U / ratio_lower^2``. ``optimum``: the best region's boundary
+    as a smooth stroke at constant metric speed, with ``optimum_ratio`` its actual ``|D|/L``
+    (a true lower bound on ``Lambda``) and ``optimum_speed_objective`` its actual ``E/D`` at
+    period ``|D|/U`` (NaN without a model metric), an upper bound on the minimum.
+    """
+
+    ratio: float
+    ratio_lower: float
+    upper: dict[int, float]
+    lower: dict[int, float]
+    speed_objective: float
+    speed_objective_achievable: float
+    U: float
+    verified: bool
+    grid: int
+    triangles: int
+    metric: str
+    optimum: Seed | None
+    optimum_ratio: float
+    optimum_speed_objective: float
+    rigorous: bool
+    seconds: float
+
+    def as_dict(self) -> dict[str, object]:
+        return {
+            "sup_D_over_L": self.ratio, "sup_D_over_L_achievable": self.ratio_lower,
+            "upper": {str(k): v for k, v in self.upper.items()},
+            "lower": {str(k): v for k, v in self.lower.items()},
+            "speed_objective": self.speed_objective,
+            "speed_objective_achievable": self.speed_objective_achievable,
+            "U": self.U, "verified": self.verified, "grid": self.grid,
+            "triangles": self.triangles, "metric": self.metric,
+            "optimum_D_over_L": self.optimum_ratio,
+            "optimum_speed_objective": self.optimum_speed_objective,
+            "rigorous": self.rigorous, "seconds": self.seconds,
+        }
+
+
+class _Dual:
+    """The RT0 calibration program ``max lambda : phi°(sigma) <= 1, div sigma >= lambda Fbar``
+    on a mesh (module docstring). The operators are built once; each :meth:`bound` builds and
+    solves one cone program (``Fbar`` enters as data: a vector Parameter would make cvxpy's
+    parametrised problem tensor grow like edges x triangles)."""
+
+    def __init__(self, mesh: Mesh, C: np.ndarray, solver: str, options: dict) -> None:
+        t = mesh.triangles.shape[0]
+        e = mesh.edges.shape[0]
+        p = mesh.corners
+        tri, te = mesh.triangles, mesh.tri_edges
+        nxt, prv = np.roll(tri, -1, axis=1), np.roll(tri, 1, axis=1)
+        # edge i of T runs from vertex i+1 to i+2; the global normal is the right normal of
+        # the sorted pair, so the local outward normal agrees with it when nxt < prv
+        sign = np.where(nxt < prv, 1.0, -1.0)
+        area = mesh.areas
+        rows = np.repeat(np.arange(t), 3)
+        self.div = sp.csr_matrix(((sign / area[:, None]).ravel(), (rows, te.ravel())),
+                                 shape=(t, e))
+        # sigma at vertex j of T: sum_{i != j} sign_i Q_{e_i} (p_j - p_i) / (2 |T|)
+        r_idx, c_idx, vx, vy = [], [], [], []
+        for j in range(3):
+            for i in range(3):
+                if i == j:
+                    continue
+                coef = sign[:, i] / (2 * area)
+                d = p[:, j] - p[:, i]
+                r_idx.append(3 * np.arange(t) + j)
+                c_idx.append(te[:, i])
+                vx.append(coef * d[:, 0])
+                vy.append(coef * d[:, 1])
+        r_idx, c_idx = np.concatenate(r_idx), np.concatenate(c_idx)
+        self.Vx = sp.csr_matrix((np.concatenate(vx), (r_idx, c_idx)), shape=(3 * t, e))
+        self.Vy = sp.csr_matrix((np.concatenate(vy), (r_idx, c_idx)), shape=(3 * t, e))
+        self.C3 = np.repeat(C, 3, axis=0)  # (3t, 2, 2)
+        C3 = self.C3
+        self.X0 = (sp.diags(C3[:, 0, 0]) @ self.Vx + sp.diags(C3[:, 0, 1]) @ self.Vy).tocsr()
+        self.X1 = (sp.diags(C3[:, 1, 0]) @ self.Vx + sp.diags(C3[:, 1, 1]) @ self.Vy).tocsr()
+        self.solver, self.options = solver, options
+        self.mesh, self.sign = mesh, sign
+
+    def bound(self, fbar: np.ndarray, exact: TriangleBounds | None = None,
+              ) -> tuple[float, bool, Status]:
+        """Verified upper bound ``1/lambda`` on ``sup integral_E F / Per_M(E)`` for any ``F <=
+        fbar`` (per triangle); ``(bound, verified, solver status)``. With ``exact`` (rigorous
+        per-triangle bounds) the a posteriori check runs in interval arithmetic too
+        (:meth:`_interval_check`)."""
+        if np.max(fbar) <= 0:
+            return 0.0, True, Status.OPTIMAL
+        q = cp.Variable(self.div.shape[1], name="flux")
+        lam = cp.Variable(name="lambda")
+        target = np.where(fbar < 0, (1 - _DUAL_SLACK) * fbar, fbar)
+        cons = [cp.SOC(np.ones(self.X0.shape[0]), cp.vstack([self.X0 @ q, self.X1 @ q]),
+                       axis=0),
+                self.div @ q >= lam * target]
+        problem = cp.Problem(cp.Maximize(lam), cons)
+        status = solve_cone(problem, self.solver, self.options)
+        if status is Status.FAILED or q.value is None:
+            return math.inf, False, status
+        qv = np.asarray(q.value, dtype=float)
+        if exact is not None and exact.rigorous:
+            up, ok = self._interval_check(qv, fbar, exact)
+            return up, ok, status
+        sx, sy = self.Vx @ qv, self.Vy @ qv
+        cx = self.C3[:, 0, 0] * sx + self.C3[:, 0, 1] * sy
+        cy = self.C3[:, 1, 0] * sx + self.C3[:, 1, 1] * sy
+        rho = max(float(np.max(np.hypot(cx, cy))), 1e-300)
+        div = (self.div @ qv) / rho  # now phi°(sigma) <= 1 holds exactly at the vertices
+        pos, neg, zero = fbar > 0, fbar < 0, fbar == 0
+        lam_hi = float(np.min(div[pos] / fbar[pos]))
+        lam_lo = float(np.max(div[neg] / fbar[neg])) if np.any(neg) else -math.inf
+        ok = lam_hi > 0 and lam_lo <= lam_hi and bool(np.all(div[zero] >= 0))
+        return (1.0 / lam_hi if ok else math.inf), ok, status
+
+    def _interval_check(self, qv: np.ndarray, fbar: np.ndarray,
+                        tb: TriangleBounds) -> tuple[float, bool]:
+        """The a posteriori check with every rounding enclosed: the solver's fluxes ``qv``
+        (exact data) define the RT0 field; its vertex values and divergence, the metric
+        factor (``C`` scaled by ``1 + 1e-10``, proved to satisfy ``C^T C >= (1 + eta) Q_T``),
+        ``phi°`` at the vertices, the scale ``rho`` and ``lambda`` are all intervals, and the
+        bound ``1/lambda`` is rounded up."""
+        corners, te = self.mesh.corners, self.mesh.tri_edges
+        P = [[Interval(corners[:, j, k]) for k in (0, 1)] for j in range(3)]
+        e1 = [P[1][k] - P[0][k] for k in (0, 1)]
+        e2 = [P[2][k] - P[0][k] for k in (0, 1)]
+        signed = e1[0] * e2[1] - e1[1] * e2[0]  # twice the signed area
+        if not np.all((signed.lo > 0) | (signed.hi < 0)):
+            return math.inf, False
+        flip = signed.hi < 0
+        twice = Interval(np.where(flip, -signed.hi, signed.lo),
+                         np.where(flip, -signed.lo, signed.hi))  # twice the area
+        flux = self.sign * qv[te]  # (t, 3), exact: signs are +-1
+        div = 2.0 * (Interval(flux[:, 0]) + Interval(flux[:, 1]) + Interval(flux[:, 2])) / twice
+        C = tb.C * (1.0 + 1e-10)
+        c = [[Interval(C[:, a, b]) for b in (0, 1)] for a in (0, 1)]
+        s = Interval(np.ones_like(tb.eta)) + Interval(tb.eta)
+        Q = [[Interval(tb.Q_T[:, a, b]) for b in (0, 1)] for a in (0, 1)]
+        K11 = c[0][0] * c[0][0] + c[1][0] * c[1][0] - s * Q[0][0]
+        K12 = c[0][0] * c[0][1] + c[1][0] * c[1][1] - s * Q[0][1]
+        K22 = c[0][1] * c[0][1] + c[1][1] * c[1][1] - s * Q[1][1]
+        if not (np.all(K11.lo >= 0) and np.all(K22.lo >= 0)
+                and np.all((K11 * K22 - K12 * K12).lo >= 0)):
+            return math.inf, False
+        phi = 0.0
+        for j in range(3):
+            sigma = [Interval(np.zeros(te.shape[0]))] * 2
+            for i in range(3):
+                if i != j:
+                    w = Interval(flux[:, i]) / twice
+                    sigma = [sigma[k] + w * (P[j][k] - P[i][k]) for k in (0, 1)]
+            v = [c[a][0] * sigma[0] + c[a][1] * sigma[1] for a in (0, 1)]
+            norm2 = v[0] ** 2 + v[1] ** 2
+            phi = max(phi, float(np.max(np.sqrt(norm2.hi))) * (1.0 + 2.0**-51))
+        phi = max(phi, 1e-300)
+        div = div / phi  # now phi°(sigma) <= 1 on every triangle, proved
+        pos, neg, zero = fbar > 0, fbar < 0, fbar == 0
+        lam_hi = float(np.min((Interval(div.lo[pos]) / fbar[pos]).lo))
+        lam_lo = float(np.max((Interval(div.lo[neg]) / fbar[neg]).hi)) if np.any(neg) \
+            else -math.inf
+        ok = lam_hi > 0 and lam_lo <= lam_hi and bool(np.all(div.lo[zero] >= 0))
+        if not ok:
+            return math.inf, False
+        return float((Interval(np.array(1.0)) / lam_hi).hi), True
+
+
+def certified_bound(source: str | Model | Field = "flapper4", polygon: Polygon | None = None,
+                    grid: int = 49, metric: str | None = None, params: LinkParams = PAPER,
+                    U: float = 1.0, sub: int = 4, solver: str = "CLARABEL",
+                    solver_options: dict | None = None, refine: int = 4,
+                    relaxation: Relaxation | None = None, rigorous: bool | None = None,
+                    split: int = 8) -> Bound:
+    """``Lambda = sup |D|/L`` over all strokes in the polygon, bracketed: the certified upper
+    bound (dual RT0 calibration, ``sub``-point sampling of ``F`` and ``M`` per triangle edge)
+    and the achievable primal value; the minimal effort per distance ``E/D`` at mean speed
+    ``U`` is at least ``U / upper^2`` (the theorem in the module docstring), and the best
+    region's boundary at constant metric speed (``Bound.optimum``) nearly attains
+    ``U / lower^2``. Pass ``relaxation`` to reuse a compiled :class:`Relaxation`.
+
+    ``rigorous``: per-triangle bounds of ``F`` and ``M`` by interval arithmetic
+    (:func:`geoflap.relax.mesh.triangle_enclosures`, ``split x split`` sub-boxes per triangle), the
+    default where the field has an enclosure (flapper4); ``False``: the sampled estimates
+    (:func:`geoflap.relax.mesh.triangle_bounds`, ``sub``). ``Bound.rigorous`` says which was used.
+    """
+    start = time.perf_counter()
+    if not (isinstance(U, numbers.Real) and math.isfinite(U) and U > 0):
+        raise ValueError(f"U (the mean swimming speed) must be a finite number > 0, got {U!r}")
+    sub = check_int(sub, "sub", 1)
+    rel = relaxation if relaxation is not None else Relaxation(
+        source, polygon, grid, metric, params, solver, solver_options, refine)
+    field, mesh = rel.field, rel.mesh
+    if rigorous is None:
+        rigorous = field.enclosure is not None
+    if rigorous and field.enclosure is None:
+        raise ValueError(f"rigorous=True needs an interval enclosure of the field "
+                         f"{field.label!r} (geoflap.relax.enclosure); it has none: pass "
+                         f"rigorous=False for the sampled estimates")
+    tb = triangle_enclosures(mesh, field, split) if rigorous else triangle_bounds(mesh, field,
+                                                                               sub)
+    dual = _Dual(mesh, tb.C, rel.solver, rel.solver_options)
+    upper, lower, verified, best = {}, {}, True, None
+    for d, fbar in ((1, tb.f_pos), (-1, tb.f_neg)):
+        up, ok, _ = dual.bound(fbar, tb)
+        upper[d] = up
+        verified = verified and ok
+        lam, region = rel.threshold(d)
+        lower[d] = lam
+        if best is None or lam > best[0]:
+            best = (lam, region)
+    ratio, ratio_lower = max(upper.values()), max(lower.values())
+    seed = extract_seed(best[1]) if best is not None and not best[1].empty else None
+    opt_ratio = opt_obj = math.nan
+    if seed is not None:
+        opt_ratio = abs(seed.D) / seed.length
+        if field.model is not None and field.metric is not None:
+            from geoflap.dynamics.torque import energy_cost
+
+            period = abs(seed.D) / U
+            E = float(energy_cost(field.model, seed.stroke.samples, period, field.params))
+            opt_obj = E / abs(seed.D)
+    return Bound(ratio, ratio_lower, upper, lower,
+                 U / ratio**2 if ratio > 0 else math.inf,
+                 U / ratio_lower**2 if ratio_lower > 0 else math.inf,
+                 float(U), verified, mesh.grid, int(mesh.triangles.shape[0]),
+                 field.metric_kind, seed, opt_ratio, opt_obj, bool(rigorous),
+                 time.perf_counter() - start)
