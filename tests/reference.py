@@ -1,6 +1,6 @@
 """Independent plain-NumPy reference for the planar chain of ellipses in a perfect fluid.
 
-Written from ``/work/shared/PHYSICS.md`` only: it uses none of geoflap's generated code, none
+Written from the physics conventions (``docs/physics.md``) only: it uses none of geoflap's generated code, none
 of ``derivations/`` and not ``geoflap.geometry.reduction``; it imports nothing from geoflap at all.
 The tests in ``test_reference.py`` compare geoflap against it.
 
@@ -37,7 +37,7 @@ Numerics
 * Torques: the paper's eq. (8), ``tau = d/dt dL/dQdot - dL/dQ`` on the full Lagrangian along the
   zero-momentum trajectory, ``dL/dQ`` by complex step, ``d/dt`` spectrally (periodic strokes).
 
-Conventions of the reported connection (PHYSICS.md): for a body frame with lab pose ``h``,
+Conventions of the reported connection (docs/physics.md): for a body frame with lab pose ``h``,
 ``xi = h^-1 hdot = -A(theta) thetadot``, ``xi`` ordered ``(x, y, beta)`` in that body frame.
 """
 
@@ -280,7 +280,7 @@ class RefModel:
 def flapper4(base: int = 0, **link) -> RefModel:
     """Ross's symmetric four-link flapper: joint angles ``(theta1, theta2, theta1)``.
 
-    Frames (PHYSICS.md): ``middle`` / ``middle-se2`` at the middle joint (links 2-3), x axis
+    Frames (docs/physics.md): ``middle`` / ``middle-se2`` at the middle joint (links 2-3), x axis
     bisecting the inner links so the symmetry axis is +y (link 3 then has orientation
     ``theta2/2``); ``link3`` = centre and axis of link 3. ``base`` (default link 1) is
     deliberately not geoflap's choice.

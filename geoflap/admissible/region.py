@@ -1,6 +1,6 @@
 """Admissible shapes: convex polygons of shapes, and the exact link-collision test.
 
-Notation (PHYSICS.md, "Admissible shapes"): a shape is ``theta = (theta1, theta2)``, arrays of
+Notation (docs/physics.md, "Admissible shapes"): a shape is ``theta = (theta1, theta2)``, arrays of
 shapes have a last axis of length 2, ``(..., 2)``.
 
 Polygons

@@ -1,7 +1,7 @@
 """Joint torques of a stroke, two ways, and the costs built on them.
 
 Starting from rest the shape obeys the reduced Lagrangian ``1/2 thetadot^T M(theta) thetadot``
-(PHYSICS.md), so the torques are
+(docs/physics.md), so the torques are
 
     tau = d/dt(M thetadot) - 1/2 thetadot^T (dM/dtheta) thetadot
         = M thetaddot + Gamma(theta)[thetadot, thetadot],

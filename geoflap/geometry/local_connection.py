@@ -1,6 +1,6 @@
 """The mechanical connection ``A(theta)`` and its curvature.
 
-Convention (PHYSICS.md): the body velocity of the chosen frame is ``xi = g^-1 dg/dt =
+Convention (docs/physics.md): the body velocity of the chosen frame is ``xi = g^-1 dg/dt =
 -A(theta) thetadot``; ``A`` has one row per group component (``x, y, beta`` for SE(2), ``y``
 for the flapper's abelian middle-joint frame) and one column per shape variable.
 
@@ -10,7 +10,7 @@ for the flapper's abelian middle-joint frame) and one column per shape variable.
   ``DA = dA``.
 * displacement density ``F = -DA``: for small loops the net motion is
   ``g(T) ~ exp(closed area integral of F)`` (counter-clockwise loops count positive), exactly
-  so in an abelian frame, where ``D = integral of F`` (PHYSICS.md's ``F``).
+  so in an abelian frame, where ``D = integral of F`` (the physics conventions' ``F``).
 """
 
 from __future__ import annotations
@@ -75,7 +75,7 @@ def curvature(
 ) -> np.ndarray:
     """Displacement density ``F = -DA``, shape ``(..., k)``.
 
-    For the flapper's default (middle-joint) frame ``F[..., 0]`` is PHYSICS.md's
+    For the flapper's default (middle-joint) frame ``F[..., 0]`` is the physics conventions'
     ``F = -(dA_2/dtheta1 - dA_1/dtheta2)`` and ``D = integral of F over the enclosed region``.
     """
     return -total_curvature(model, theta, params, frame)

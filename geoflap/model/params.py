@@ -1,7 +1,7 @@
 """Physical parameters of one link: a slender rigid ellipse in potential flow.
 
 Units: lengths in units of ``a`` by default, densities as mass per area (planar problem),
-times in units of the period ``T``. PHYSICS.md fixes the formulas:
+times in units of the period ``T``. docs/physics.md fixes the formulas:
 
 * solid: ``m = rho_s pi a b``, ``I = m (a^2 + b^2) / 4``;
 * added inertia (Newman): ``I_f = rho_f pi (a^2 - b^2)^2 / 8``, ``m1_f = rho_f pi b^2``

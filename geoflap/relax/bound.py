@@ -14,7 +14,7 @@ boundaries of optimal regions of the ratio program run at constant metric speed.
 Proof. (1) Cauchy-Schwarz: ``L = integral |thetadot|_M dt <= sqrt(T E)``, so ``E >= L^2/T``,
 with equality exactly at constant metric speed; with ``T = D/U``, ``E/D >= L^2 U / D^2``.
 (2) Let ``w`` be the winding function of the loop ``gamma`` (integer-valued, bounded, zero off
-``gamma``'s hull, so supported in ``P``, which is convex). Stokes (PHYSICS.md) gives
+``gamma``'s hull, so supported in ``P``, which is convex). Stokes (docs/physics.md) gives
 ``D = integral F w``. For a ``C^1`` field ``psi`` with ``phi°(psi) <= 1``, Green's theorem gives
 ``integral w div psi = closed integral psi . nu |gamma'| dt`` with ``nu`` the unit right
 normal of ``gamma``, and ``psi . nu <= phi°(psi) phi(nu)``, ``phi(nu) |gamma'| = |gamma'|_M``;

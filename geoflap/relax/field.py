@@ -5,7 +5,7 @@ length metric ``M`` on the shape plane, and the ``D`` and ``L`` they give a clos
 * ``F(theta)``: the displacement density of the forward direction
   (:func:`geoflap.geometry.local_connection.forward_curvature`), so a loop of winding function ``w``
   moves by
-  ``D = integral F w`` (exact for the flapper's abelian frame, PHYSICS.md). By Green's theorem
+  ``D = integral F w`` (exact for the flapper's abelian frame, docs/physics.md). By Green's theorem
   ``D = closed integral G dtheta2`` with ``G(theta) = integral_{ref}^{theta1} F(s, theta2) ds``,
   which counts each region with its winding number.
 * ``M(theta)``: the reduced metric (``'metric'``) or the identity (``'euclidean'``). The length

@@ -1,9 +1,9 @@
 """Generated model code. DO NOT EDIT: regenerate with `geoflap derive`.
 
-Source: geoflap/model/derive/*.py, sha256 ef3cdc38c3e7c1b2c35b676857933d30f0a10d49acf8820977c16260b4b0f7fa
+Source: geoflap/model/derive/*.py, sha256 cd476471addc7933102bd8633faada1260ca3771fdc83d309f26a9c4ee2389bd
 """
 
-SOURCE_SHA256 = 'ef3cdc38c3e7c1b2c35b676857933d30f0a10d49acf8820977c16260b4b0f7fa'
+SOURCE_SHA256 = 'cd476471addc7933102bd8633faada1260ca3771fdc83d309f26a9c4ee2389bd'
 
 #: (model, frame) -> module name in this package
 MODULES = {

@@ -1,6 +1,6 @@
 """Kinematics and kinetic energy of a planar open chain of rigid ellipses (SymPy).
 
-Notation (PHYSICS.md):
+Notation (docs/physics.md):
 
 * Links ``i = 1..N`` are identical-shape rigid ellipses with body-frame inertia
   ``diag(J_i, m1_i, m2_i)`` acting on the link's body velocity ``(Omega_i, v_long, v_trans)``,

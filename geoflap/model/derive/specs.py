@@ -1,7 +1,7 @@
 """The models geoflap ships generated code for (chain + shape map + body frames).
 
 ``flapper4``: Ross's symmetric four-link flapper. Chain 1-2-3-4 with every link axis pointing
-along the chain; PHYSICS.md's angles give joint angles ``(q12, q23, q34) = (theta1, theta2,
+along the chain; the physics conventions' angles give joint angles ``(q12, q23, q34) = (theta1, theta2,
 theta1)``: link 3 has orientation ``alpha = theta2/2`` in the middle-joint frame and the chain
 direction of link 2 is ``-alpha`` (its mirror image ``pi - alpha`` flipped by ``pi``, which
 leaves ``diag(J, m1, m2)`` unchanged).
