@@ -115,7 +115,7 @@ def box_enclosure(terms, consts: tuple[float, ...], lo: np.ndarray,
         centre[name], grad[name] = at_centre[3 * k], g
     N, q = box["N"], box["q"]
     dF = [-(grad["N"][j] * q - 2.0 * (N * grad["q"][j])) / q**3 for j in (0, 1)]
-    # F = -dA (PHYSICS.md: F = -DA, DA = dA in an abelian frame), dA = N / q^2
+    # F = -dA (docs/physics.md: F = -DA, DA = dA in an abelian frame), dA = N / q^2
     F = mean_value(-N / q**2, -centre["N"] / centre["q"] ** 2, dF)
     R = box["R"]
     Q, Qc, dQ = [], [], []

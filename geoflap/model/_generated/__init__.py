@@ -1,9 +1,9 @@
 """Generated model code. DO NOT EDIT: regenerate with `geoflap derive`.
 
-Source: geoflap/model/derive/*.py, sha256 cd476471addc7933102bd8633faada1260ca3771fdc83d309f26a9c4ee2389bd
+Source: geoflap/model/derive/*.py, sha256 eda5a216c42f6f968bc7e8bb58c8977265611d35f7e93a0664d3ad4d2da431d8
 """
 
-SOURCE_SHA256 = 'cd476471addc7933102bd8633faada1260ca3771fdc83d309f26a9c4ee2389bd'
+SOURCE_SHA256 = 'eda5a216c42f6f968bc7e8bb58c8977265611d35f7e93a0664d3ad4d2da431d8'
 
 #: (model, frame) -> module name in this package
 MODULES = {
