@@ -1,7 +1,8 @@
 """Independent plain-NumPy reference for the planar chain of ellipses in a perfect fluid.
 
 Written from the physics conventions (``docs/physics.md``) only: it uses none of geoflap's
-generated code, none of its derivations (``geoflap.model.derive``) and not ``geoflap.geometry.reduction``; it imports nothing from geoflap at all.
+generated code, none of its derivations (``geoflap.model.derive``) and not
+``geoflap.geometry.reduction``; it imports nothing from geoflap at all.
 The tests in ``test_reference.py`` compare geoflap against it.
 
 Model

@@ -1,9 +1,9 @@
 """Generated model code. DO NOT EDIT: regenerate with `geoflap derive`.
 
-Source: geoflap/model/derive/*.py, sha256 eda5a216c42f6f968bc7e8bb58c8977265611d35f7e93a0664d3ad4d2da431d8
+Source: geoflap/model/derive/*.py, sha256 9072ae2496c5d721141348f47b98e6822c981cee8b6f6efeff5a275ebfb9acfe
 """
 
-SOURCE_SHA256 = 'eda5a216c42f6f968bc7e8bb58c8977265611d35f7e93a0664d3ad4d2da431d8'
+SOURCE_SHA256 = '9072ae2496c5d721141348f47b98e6822c981cee8b6f6efeff5a275ebfb9acfe'
 
 #: (model, frame) -> module name in this package
 MODULES = {

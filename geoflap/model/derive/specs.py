@@ -2,7 +2,8 @@
 
 ``flapper4``: Ross's symmetric four-link flapper. Chain 1-2-3-4 with every link axis pointing
 along the chain; the physics conventions' angles give joint angles
-``(q12, q23, q34) = (theta1, theta2, theta1)``: link 3 has orientation ``alpha = theta2/2`` in the middle-joint frame and the chain
+``(q12, q23, q34) = (theta1, theta2, theta1)``: link 3 has orientation ``alpha = theta2/2``
+in the middle-joint frame and the chain
 direction of link 2 is ``-alpha`` (its mirror image ``pi - alpha`` flipped by ``pi``, which
 leaves ``diag(J, m1, m2)`` unchanged).
 Frames: ``middle`` (middle joint, symmetry axis +y, exact 1-D reduction: only the ``y`` row),
