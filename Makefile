@@ -1,10 +1,12 @@
-# Two entry points (README): `make run` (main job on its defaults) and `make test`.
+# Two entry points (README): `make run` (main job on its defaults) and `make test`;
+# `make docs` builds the documentation site into site/ (warnings are errors).
 PYTHON ?= python3
 VENV := .venv
 PY := $(VENV)/bin/python
 STAMP := $(VENV)/.installed
+DOCS_STAMP := $(VENV)/.docs-installed
 
-.PHONY: run test lint derive bench clean
+.PHONY: run test docs lint derive bench clean
 
 $(STAMP): pyproject.toml
 	$(PYTHON) -m venv $(VENV)
@@ -19,6 +21,13 @@ test: $(STAMP)
 	$(VENV)/bin/ruff check .
 	$(PY) -m pytest -q
 
+$(DOCS_STAMP): $(STAMP)
+	$(PY) -m pip install --quiet -e '.[docs]'
+	touch $(DOCS_STAMP)
+
+docs: $(DOCS_STAMP)
+	$(VENV)/bin/mkdocs build --strict
+
 derive: $(STAMP)
 	$(VENV)/bin/geoflap derive
 
@@ -27,4 +36,4 @@ bench: $(STAMP)
 	$(PY) experiments/bench_evaluate.py
 
 clean:
-	rm -rf $(VENV) results .pytest_cache
+	rm -rf $(VENV) results site .pytest_cache

@@ -1,7 +1,7 @@
 """The discretised speed problem of the flapper written in CasADi (for the optimiser benchmark).
 
 Independent of geoflap's NumPy code: the inertia blocks come straight from the SymPy
-derivation (``derivations/``), turned into CasADi expressions by ``sympy.lambdify`` with a
+derivation (``geoflap.model.derive``), turned into CasADi expressions by ``sympy.lambdify`` with a
 module dictionary that maps the elementary functions onto CasADi's. Then, with ``h = 1/N``
 (period 1) and periodic nodes ``q_k``:
 

@@ -5,8 +5,8 @@ with rigorous per-triangle bounds (interval arithmetic) and with the sampled est
 
 flapper4, paper parameters, the diamond, metric length. Prints, per mesh: triangles, the P1
 primal value, the best stroke's D/L (a true lower bound), the dual bound and the certified
-E/D >= U / bound^2 for each kind of per-triangle bound, and the times. The module docstring of
-:mod:`geoflap.relax.bound` quotes this table.
+E/D >= U / bound^2 for each kind of per-triangle bound, and the times. The table is quoted in
+docs/methods/relaxation.md.
 """
 
 from __future__ import annotations

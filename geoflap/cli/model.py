@@ -17,7 +17,7 @@ from geoflap.cli.common import fail, load_stroke, parse_pair, physical_options, 
 @click.command()
 @click.option("--check", is_flag=True, help="exit 1 if the generated code is stale")
 @click.option("--out", type=click.Path(path_type=Path), default=None,
-              help="generated-code folder (default geoflap/_generated)")
+              help="generated-code folder (default geoflap/model/_generated)")
 @click.option("--latex", type=click.Path(path_type=Path), default=None,
               help="write the derived expressions as a LaTeX document instead")
 def derive(check: bool, out: Path | None, latex: Path | None) -> None:

@@ -1,92 +1,19 @@
 """A certified bound on distance per length, hence on effort per distance, for every stroke in
 a convex polygon: the dual (Raviart-Thomas) calibration of the relaxation
-(:mod:`geoflap.relax.program`,
-whose notation this module uses: ``F``, ``M``, ``phi``, ``phi°``, ``TV_M``, ``Per_M``,
-``Lambda_+-``).
+(:mod:`geoflap.relax.program`, whose notation this module uses: ``F``, ``M``, ``phi``,
+``phi°``, ``TV_M``, ``Per_M``, ``Lambda_+-``).
 
-Theorem (effort per distance). Let a closed stroke in ``P`` of period ``T`` have net motion
-``D > 0``, metric length ``L`` and mechanical-energy cost ``E = integral_0^T thetadot^T M
-thetadot dt`` (:func:`geoflap.dynamics.torque.energy_cost`), and let it swim at mean speed ``U =
-D/T``.
-Then ``D/L <= Lambda`` and ``E/D >= U L^2/D^2 >= U / Lambda^2``; the bound is approached by the
-boundaries of optimal regions of the ratio program run at constant metric speed.
+Every closed stroke in ``P`` with net motion ``D > 0`` and metric length ``L`` has ``D/L <=
+Lambda``, so at mean speed ``U`` its energy cost per distance is ``E/D >= U / Lambda^2``.
+:func:`certified_bound` returns an upper bound ``1/lambda`` on ``Lambda`` from an RT0 field
+``sigma`` with ``phi°(sigma) <= 1`` and ``div sigma >= lambda Fbar_T`` on the relaxation's
+mesh, checked a posteriori; with the interval enclosures of :mod:`geoflap.relax.enclosure`
+(the default for the flapper) that check runs in interval arithmetic and the bound is a
+proof (``Bound.rigorous``), otherwise an estimate from sampled per-triangle maxima
+(:func:`geoflap.relax.mesh.triangle_bounds`).
 
-Proof. (1) Cauchy-Schwarz: ``L = integral |thetadot|_M dt <= sqrt(T E)``, so ``E >= L^2/T``,
-with equality exactly at constant metric speed; with ``T = D/U``, ``E/D >= L^2 U / D^2``.
-(2) Let ``w`` be the winding function of the loop ``gamma`` (integer-valued, bounded, zero off
-``gamma``'s hull, so supported in ``P``, which is convex). Stokes (docs/physics.md) gives
-``D = integral F w``. For a ``C^1`` field ``psi`` with ``phi°(psi) <= 1``, Green's theorem gives
-``integral w div psi = closed integral psi . nu |gamma'| dt`` with ``nu`` the unit right
-normal of ``gamma``, and ``psi . nu <= phi°(psi) phi(nu)``, ``phi(nu) |gamma'| = |gamma'|_M``;
-taking the supremum over ``psi``, ``TV_M(w) <= L``. (3) Layer cake: ``w = sum_{k >= 1} 1_{E_k} -
-sum_{k >= 1} 1_{E_-k}`` with ``E_k = {w >= k}``, ``E_-k = {w <= -k}`` (finitely many are
-nonempty). The coarea formula for the integer-valued ``w`` gives ``TV_M(w) = sum_k Per_M(E_k)
-+ sum_k Per_M(E_-k)`` (for ``s`` in ``(k - 1, k)`` the set ``{w > s}`` is ``E_k``, or the
-complement of ``E_-(1-k)``, which has the same perimeter). Hence
-``D = sum_k integral_{E_k} F + sum_k integral_{E_-k} (-F) <= Lambda_+ sum Per_M(E_k) +
-Lambda_- sum Per_M(E_-k) <= Lambda TV_M(w) <= Lambda L``. (4) Combining, ``E/D >= U L^2/D^2 >=
-U/Lambda^2``. For any ``eps > 0`` a region ``E`` with ``+-integral_E F >= (Lambda - eps)
-Per_M(E)``, smoothed (its boundary approximated by smooth loops, which changes ``D`` and ``L``
-by as little as we like) and run at constant metric speed, is ``eps``-optimal. QED. (The same
-holds for any convex ``P``; for the flapper ``F`` is odd and the diamond symmetric, so
-``Lambda_+ = Lambda_-``.)
-
-The dual discretisation, and what it does to validity
------------------------------------------------------
-The primal (P1) ``Lambda_h`` of :class:`geoflap.relax.program.Relaxation` is achievable and below
-``Lambda``, not an upper bound. The upper bound is a Raviart-Thomas (RT0) calibration on the
-same triangulation (:mod:`geoflap.relax.mesh`): if a vector field ``sigma`` on ``P`` has
-``phi°(sigma) <= 1`` and ``div sigma >= lambda F`` (``lambda > 0``), then for every region
-``E``: ``integral_E F <= (1/lambda) integral_E div sigma = (1/lambda) closed integral_{dE}
-sigma . n <= Per_M(E) / lambda``, so ``Lambda_+ <= 1/lambda``. RT0 fields have continuous
-normal flux across edges (so ``div sigma`` is a function, constant per triangle, and the
-divergence theorem holds) and are affine on each triangle, so ``phi°(sigma) <= 1`` on a
-triangle follows from the three vertex values once ``M/det M`` is bounded above on the
-triangle by one matrix ``(1 + eta_T) M_T/det M_T``. With ``F`` replaced by an upper bound
-``Fbar_T`` of ``F`` on each triangle, maximising ``lambda`` is a cone program whose answer
-``1/lambda`` is a true *upper* bound on ``Lambda_+`` (its implied discrete TV
-*under*-estimates length). The solver's field is checked a posteriori in NumPy (rescaled to
-satisfy ``phi° <= 1`` exactly at the vertices, then the largest valid ``lambda`` is computed in
-closed form), so solver tolerances cannot spoil it. ``Fbar_T`` and ``eta_T`` come, by
-default, from interval arithmetic (:func:`geoflap.relax.mesh.triangle_enclosures`: the generated
-polynomial pieces of ``F`` and ``M/det M`` enclosed over ``split x split`` sub-boxes of each
-triangle with outward rounding, :mod:`geoflap.relax.enclosure`), and the a posteriori check then
-runs in interval arithmetic too (``_Dual._interval_check``: the RT0 field's vertex values and
-divergence, the metric factor, proved to dominate ``(1 + eta_T) Q_T``, and ``lambda``), so the
-bound is a proof up to the accuracy of the C library's ``cos`` and ``sin`` (within one ulp;
-the enclosures allow two). ``Bound.rigorous`` is then ``True``. For fields without an
-enclosure, or with ``rigorous=False``, they are estimates: ``F`` and ``M`` sampled on a
-barycentric lattice in each triangle plus a margin for what lies between the samples (twice
-the linear-interpolation error bound ``max |d^T H d| / 6``, the Hessian term estimated by
-second differences; :func:`geoflap.relax.mesh.triangle_bounds`). For a constant ``F`` and the
-Euclidean metric those margins vanish and that bound is rigorous too.
-
-Measured (``experiments/bound_table.py``: flapper4, paper parameters, diamond,
-``'metric'``; ``grid`` lattice points across the diamond, graded ``refine`` rounds where
-``F`` oscillates by more than ``tol max |F|``; CLARABEL, 2 cores; the best stroke is the
-smoothed boundary of the best region at constant metric speed, its ``D/L`` exact, so a true
-lower bound on ``Lambda``; "rigorous": interval enclosures, ``split = 8``; "sampled": the
-estimates, ``sub = 4``; times: relaxation and sampled bound, then the rigorous bound)::
-
-    grid refine  tol  triangles     P1  stroke D/L  sampled E/D >=  rigorous E/D >=  time s
-      25    4   0.05      8564  0.21218     0.21711  0.25457  15.43   0.25823  15.00   3 + 13
-      49    4   0.05     12182  0.21260     0.21702  0.24606  16.52   0.24862  16.18   6 + 20
-      73    4   0.05     15212  0.21290     0.21705  0.24308  16.92   0.24530  16.62   8 + 27
-      49    6   0.02     61935  0.21545     0.21725  0.22839  19.17   0.22927  19.02  56 + 141
-
-So, proved: ``0.2173 <= Lambda <= 0.2293``, and the least effort per distance at ``U = 1``
-lies in ``[19.02, 21.19]`` (the best stroke's ``E/D``). The sampled estimates, the figure
-quoted before the enclosures existed, are 1-3 % tighter: their margin is generous for ``F``
-(the rigorous ``Fbar_T`` is often *below* the sampled one) and the metric's is a little
-optimistic (on the first mesh: rigorous ``F`` with the sampled metric gives 15.11, the
-sampled ``F`` with the rigorous metric 15.33). Testing the metric entry by entry on an
-interval matrix instead of by the determinant's mean-value form gave 14.01 and 18.60 on the
-first and last meshes. The P1 value is *beaten* by its own smoothed stroke (by 2 % on the
-coarser meshes): the primal discretisation over-estimates length, as stated in
-:mod:`geoflap.relax.program`, so ``Lambda_h`` is an approximation from below, not a bound. The dual
-bound converges slowly (first order in the triangle size, dominated by the per-triangle
-maxima of ``F`` near the corner ``(0, +-pi)`` and of the metric); refinement, not the base
-grid, moves it. Random admissible ellipses reach at most ``D/L = 0.177``.
+The theorem, its proof, why the dual discretisation keeps it valid, and the measured table
+(``experiments/bound_table.py``) are in ``docs/methods/relaxation.md``.
 """
 
 from __future__ import annotations
@@ -297,7 +224,7 @@ def certified_bound(source: str | Model | Field = "flapper4", polygon: Polygon |
     """``Lambda = sup |D|/L`` over all strokes in the polygon, bracketed: the certified upper
     bound (dual RT0 calibration, ``sub``-point sampling of ``F`` and ``M`` per triangle edge)
     and the achievable primal value; the minimal effort per distance ``E/D`` at mean speed
-    ``U`` is at least ``U / upper^2`` (the theorem in the module docstring), and the best
+    ``U`` is at least ``U / upper^2`` (the theorem: docs/methods/relaxation.md), and the best
     region's boundary at constant metric speed (``Bound.optimum``) nearly attains
     ``U / lower^2``. Pass ``relaxation`` to reuse a compiled :class:`Relaxation`.
 
