@@ -1,6 +1,5 @@
 site_name: geoflap
 site_description: Geometric mechanics of swimming in a perfect fluid
-repo_name: geoflap
 docs_dir: docs
 site_dir: site
 strict: true
@@ -33,7 +32,7 @@ nav:
       - Relaxation and certified bound: methods/relaxation.md
   - Benchmarks: benchmarks.md
   - API reference:
-      - api/index.md
+      - Overview: api/index.md
       - api/geoflap.md
       - api/model.md
       - api/geometry.md
