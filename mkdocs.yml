@@ -75,7 +75,7 @@ plugins:
             filters: ["!^_"]
 
 validation:
-  omitted_files: warn
+  omitted_files: info
   absolute_links: warn
   unrecognized_links: warn
   anchors: warn

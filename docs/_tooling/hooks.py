@@ -1,9 +1,10 @@
 """MkDocs hooks of geoflap's site (``hooks:`` in ``mkdocs.yml``).
 
 * The API reference is generated from the package tree at build time: one page per
-  pipeline stage (``api/<stage>.md``), holding the stage's package docstring and then every
-  public module in it, rendered by mkdocstrings from the docstrings. A module added to a
-  stage appears without editing the docs.
+  subpackage, i.e. pipeline stage (``api/<stage>.md``), holding the stage's package
+  docstring and then every public module in it, rendered by mkdocstrings from the
+  docstrings. A module added to a stage appears without editing the docs; a new stage gets a
+  page too (to be added to the navigation), so every cross-reference has a target.
 * Pages that other parts of the project deliver (:data:`RESERVED`) have their places in the
   navigation. Until a page exists, its navigation entry is dropped and links to it are shown
   as plain text, so the strict build passes; once it exists, nothing is changed.
@@ -103,10 +104,13 @@ def on_config(config):
 
 def on_files(files: Files, config) -> Files:
     pages = {"api/geoflap.md": _stage_page("geoflap", "Package", PACKAGE, top_level=True)}
-    for stage, title in STAGES.items():
-        directory = PACKAGE / stage
-        if (directory / "__init__.py").exists():
-            pages[f"api/{stage}.md"] = _stage_page(f"geoflap.{stage}", title, directory)
+    found = {p.name for p in PACKAGE.iterdir()
+             if (p / "__init__.py").exists() and not p.name.startswith("_")}
+    for stage in [s for s in STAGES if s in found] + sorted(found - set(STAGES)):
+        title = STAGES.get(stage, stage.capitalize())
+        pages[f"api/{stage}.md"] = _stage_page(f"geoflap.{stage}", title, PACKAGE / stage)
+        if stage not in STAGES:
+            log.info("api/%s.md generated for a new subpackage: add it to the nav", stage)
     for uri, content in pages.items():
         files.append(File.generated(config, uri, content=content))
     return files
