@@ -2,8 +2,8 @@
 
 Decision vector ``x = (q_0, ..., q_{N-1})`` (2N,), the shapes at ``N`` uniform time nodes of one
 period (periodic). Nodes rather than Fourier coefficients because the admissible polygon
-``G q <= h`` is then an exact linear constraint *at every node*, one node per row, so the QPs'
-constraint pattern never changes; the Hessian is dense (``D`` couples every pair of nodes).
+``G q <= h`` is then an exact linear constraint *at every node*, and the variational torques
+couple only neighbouring nodes, so every QP is sparse (banded) and its sparsity never changes.
 
 Objectives (``C`` is the cost: torque effort ``W`` or energy ``E``; ``D`` the displacement):
 
