@@ -44,6 +44,9 @@ nav:
       - api/relax.md
       - api/plot.md
       - api/jobs.md
+      - api/coordinates.md
+      - api/sweep.md
+      - api/explore.md
       - api/cli.md
   - Changelog: changelog.md
 

@@ -5,7 +5,8 @@
   docstring and then every public module in it, rendered by mkdocstrings from the
   docstrings. A module added to a stage appears without editing the docs; a new stage gets a
   page too (to be added to the navigation), so every cross-reference has a target.
-* Pages that other parts of the project deliver (:data:`RESERVED`) have their places in the
+* Pages that other parts of the project deliver (:data:`RESERVED`, and the API pages of
+  stages in :data:`STAGES` that are not in the package yet) have their places in the
   navigation. Until a page exists, its navigation entry is dropped and links to it are shown
   as plain text, so the strict build passes; once it exists, nothing is changed.
 """
@@ -36,6 +37,9 @@ STAGES = {
     "relax": "Relaxation",
     "plot": "Plots",
     "jobs": "Jobs",
+    "coordinates": "Coordinates",
+    "sweep": "Sweeps",
+    "explore": "Explorer",
     "cli": "Command line",
 }
 
@@ -95,8 +99,10 @@ def on_config(config):
     docs = Path(config["docs_dir"])
     _missing.clear()
     _missing.update(page for page in RESERVED if not (docs / page).exists())
+    _missing.update(f"api/{stage}.md" for stage in STAGES
+                    if not (PACKAGE / stage / "__init__.py").exists())
     for page in sorted(_missing):
-        log.info("reserved page %s is not written yet: left out of the navigation", page)
+        log.info("reserved page %s is not there yet: left out of the navigation", page)
     if config["nav"]:
         config["nav"] = _prune(config["nav"])
     return config
