@@ -6,6 +6,9 @@ role would show literally. This extension rewrites each role, once the package i
 to a Markdown cross-reference (``[`title`][path]``, resolved by mkdocs-autorefs) when the
 target is a public object that the reference renders, to a plain code span otherwise
 (private names, other packages). ``~`` shows the last component only, as in Sphinx.
+
+It also keeps a module's re-exported names (imported, then listed in its ``__all__``) out of
+that module's section, so every object is documented once, where it is defined.
 """
 
 from __future__ import annotations
@@ -31,6 +34,11 @@ class RolesToLinks(griffe.Extension):
         self._walk(pkg)
 
     def _walk(self, obj: griffe.Object) -> None:
+        if obj.is_module and not obj.is_init_module and obj.exports:
+            # a module that re-exports names defined elsewhere (``__all__``) would render
+            # them a second time, and a reference to them would have two targets
+            obj.exports = [name for name in obj.exports
+                           if name not in obj.members or not obj.members[name].is_alias]
         if obj.docstring is not None:
             obj.docstring.value = _ROLE.sub(lambda m: self._replace(m.group(1), obj),
                                             obj.docstring.value)
