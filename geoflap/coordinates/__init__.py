@@ -1,6 +1,6 @@
 """Optimal (minimum-perturbation) coordinates, net-motion estimates and metric stretch.
 
-* :mod:`.region`: boxes and convex polygons of shape space with their Gauss rules;
+* :mod:`.domain`: boxes and convex polygons of shape space with their Gauss rules;
 * :mod:`.basis`: total-degree Legendre polynomials with exact derivatives;
 * :mod:`.hodge`: the Hodge-Helmholtz (Poisson, natural boundary condition) projections;
 * :mod:`.frame_change`: body frames, the frame change ``h(q)`` and optimal coordinates;
@@ -9,6 +9,7 @@
 * :mod:`.adapter`: the one module that calls the rest of geoflap.
 """
 
+from geoflap.coordinates.domain import Box, ConvexPolygon
 from geoflap.coordinates.estimates import ESTIMATES, NetMotionEstimates, estimates
 from geoflap.coordinates.frame_change import (
     BodyFrame,
@@ -20,7 +21,6 @@ from geoflap.coordinates.frame_change import (
     optimal_coordinates,
     optimal_frame,
 )
-from geoflap.coordinates.region import Box, ConvexPolygon
 
 __all__ = [
     "ESTIMATES", "BodyFrame", "Box", "ChangedFrame", "ConvexPolygon", "FrameChange",

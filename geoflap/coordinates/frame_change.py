@@ -45,8 +45,8 @@ import numpy as np
 
 from geoflap.coordinates import adapter
 from geoflap.coordinates.basis import LegendreBasis
-from geoflap.coordinates.hodge import coupled_translation, potential
-from geoflap.coordinates.region import Box, ConvexPolygon, Region
+from geoflap.coordinates.domain import Box, ConvexPolygon, Region
+from geoflap.coordinates.hodge import ExactPart, coupled_translation
 from geoflap.io import atomic_write
 from geoflap.model.params import PAPER, LinkParams
 from geoflap.model.registry import Frame, Model
@@ -322,16 +322,17 @@ def optimal_coordinates(
     anchor = region.centroid if anchor is None else np.asarray(anchor, dtype=float)
     if not region.contains(anchor):
         raise ValueError(f"anchor {anchor.tolist()} is outside the region {region.describe()}")
+    solver = ExactPart(free, pts, wts, W, dens)
     # rotation: beta from the exact part of A_beta, zero at the anchor
-    beta = np.concatenate([[0.0], potential(free, pts, wts, A[:, 2, :], W, dens)])
+    beta = np.concatenate([[0.0], solver.solve(A[:, 2, :])])
     beta[0] = -(full.evaluate(anchor)[0] @ beta)
     vals = full.evaluate(pts)[0]
     b_q = vals @ beta
     Aw = A[:, 2, :] - full.evaluate(pts, 1)[1] @ beta
     Av = _rotate(-b_q, A[:, :2, :])
     if translation == "poisson":
-        px = np.concatenate([[0.0], potential(free, pts, wts, Av[:, 0, :], W, dens)])
-        py = np.concatenate([[0.0], potential(free, pts, wts, Av[:, 1, :], W, dens)])
+        cxy = solver.solve(np.moveaxis(Av, 1, 2))  # (B - 1, 2)
+        px, py = np.concatenate([[0.0], cxy[:, 0]]), np.concatenate([[0.0], cxy[:, 1]])
         v0 = full.evaluate(anchor)[0]
         px[0], py[0] = -(v0 @ px), -(v0 @ py)
     else:

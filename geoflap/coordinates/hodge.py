@@ -17,8 +17,10 @@ Discretisation: Ritz (Galerkin) on the polynomials of total degree ``<= p`` of
 :class:`~geoflap.coordinates.basis.LegendreBasis` over the region's bounding box, the
 integral (1) by the region's Gauss rule with ``m`` points per axis. The natural boundary
 condition needs no constraint: it comes out of the minimisation. (1) is solved as the
-weighted linear least-squares problem it is (``numpy.linalg.lstsq``, not the normal
-equations, so the conditioning is that of the basis, not its square). For analytic ``a`` the
+weighted linear least-squares problem it is (by QR, not the normal equations, so the
+conditioning is that of the basis, not its square; one factorisation serves every row that
+shares the weighting; BLAS on one thread, which on a shared machine is also the fastest).
+For analytic ``a`` the
 error falls exponentially with ``p`` (measured in docs/coordinates.md).
 
 :func:`coupled_translation` is the SE(2) translation step without Hatton and Choset's
@@ -29,6 +31,7 @@ linear least-squares problem; see :mod:`geoflap.coordinates.frame_change`).
 from __future__ import annotations
 
 import numpy as np
+from threadpoolctl import threadpool_limits
 
 from geoflap.coordinates.basis import LegendreBasis
 
@@ -44,6 +47,37 @@ def _weighting(metric: np.ndarray | None, density: np.ndarray | None, wts: np.nd
     return L * np.sqrt(scale)[:, None, None]
 
 
+class ExactPart:
+    """The least-squares problem (1) for one basis, quadrature and weighting, factorised once
+    (economic QR); :meth:`solve` projects any number of fields.
+
+    ``pts (P, n)``, ``wts (P,)``: the region's quadrature; ``metric (P, n, n)``: ``W``
+    (``None``: identity); ``density (P,)``: ``w``. The basis should exclude the constant
+    (else the problem is singular).
+    """
+
+    def __init__(self, basis: LegendreBasis, pts: np.ndarray, wts: np.ndarray,
+                 metric: np.ndarray | None = None, density: np.ndarray | None = None) -> None:
+        from scipy.linalg import qr
+
+        n = basis.dim
+        _, grad = basis.evaluate(pts, order=1)  # (P, n, B)
+        self._Lt = np.swapaxes(_weighting(metric, density, wts, n), -1, -2)
+        lhs = np.einsum("pij,pjb->pib", self._Lt, grad).reshape(-1, basis.size)
+        with threadpool_limits(limits=1, user_api="blas"):
+            self._Q, self._R = qr(lhs, mode="economic", check_finite=False)
+
+    def solve(self, field: np.ndarray) -> np.ndarray:
+        """Coefficients ``(B,)`` (or ``(B, F)``) of ``phi`` for ``field (P, n)`` (or ``(P, n,
+        F)``)."""
+        from scipy.linalg import solve_triangular
+
+        rhs = np.einsum("pij,pj...->pi...", self._Lt, field)
+        rhs = rhs.reshape((-1,) + field.shape[2:])
+        with threadpool_limits(limits=1, user_api="blas"):
+            return solve_triangular(self._R, self._Q.T @ rhs, check_finite=False)
+
+
 def potential(
     basis: LegendreBasis,
     pts: np.ndarray,
@@ -52,20 +86,9 @@ def potential(
     metric: np.ndarray | None = None,
     density: np.ndarray | None = None,
 ) -> np.ndarray:
-    """Coefficients ``c (B,)`` of the exact part ``grad phi`` of ``field`` by (1).
-
-    ``pts (P, n)``, ``wts (P,)``: the region's quadrature; ``field (P, n)``: ``a`` at the
-    points; ``metric (P, n, n)``: ``W`` (``None``: identity); ``density (P,)``: ``w``. The
-    basis should exclude the constant (else the minimiser picks the least-norm constant).
-    """
-    n = basis.dim
-    _, grad = basis.evaluate(pts, order=1)  # (P, n, B)
-    L = _weighting(metric, density, wts, n)
-    Lt = np.swapaxes(L, -1, -2)
-    lhs = np.einsum("pij,pjb->pib", Lt, grad).reshape(-1, basis.size)
-    rhs = np.einsum("pij,pj->pi", Lt, field).reshape(-1)
-    coef, *_ = np.linalg.lstsq(lhs, rhs, rcond=None)
-    return coef
+    """Coefficients ``c (B,)`` of the exact part ``grad phi`` of ``field (P, n)`` by (1) (see
+    :class:`ExactPart`)."""
+    return ExactPart(basis, pts, wts, metric, density).solve(field)
 
 
 def coupled_translation(
@@ -84,6 +107,8 @@ def coupled_translation(
     constant is part of the basis here: unless ``a_w`` is exact, ``grad - a_w J`` has no
     kernel and the offset's constant part is fixed by the minimisation too.
     """
+    from scipy.linalg import lstsq
+
     n = basis.dim
     val, grad = basis.evaluate(pts, order=1)  # (P, B), (P, n, B)
     L = _weighting(metric, density, wts, n)
@@ -97,5 +122,6 @@ def coupled_translation(
     K[:, 1, :, B:] = grad
     lhs = np.einsum("pij,prjb->prib", Lt, K).reshape(-1, 2 * B)
     rhs = np.einsum("pij,prj->pri", Lt, a_v).reshape(-1)
-    coef, *_ = np.linalg.lstsq(lhs, rhs, rcond=None)
+    with threadpool_limits(limits=1, user_api="blas"):
+        coef, *_ = lstsq(lhs, rhs, lapack_driver="gelsy", check_finite=False)
     return coef[:B], coef[B:]

@@ -1,4 +1,4 @@
-"""Regions of shape space over which optimal coordinates are computed, and their quadrature.
+"""Regions of shape space for optimal coordinates (boxes, convex polygons) and their quadrature.
 
 * :class:`Box`: ``lo_k <= q_k <= hi_k`` in ``n >= 1`` dimensions; tensor Gauss-Legendre.
 * :class:`ConvexPolygon`: a convex polygon in the plane (vertices counter-clockwise or
