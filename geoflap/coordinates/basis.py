@@ -113,3 +113,41 @@ class LegendreBasis:
                 hess[..., i, j, :] = product({i: ddf[i]}) if i == j else product(
                     {i: df[i], j: df[j]})
         return val, grad, hess
+
+    def combine(self, q: np.ndarray, coef: np.ndarray, order: int = 0) -> tuple[np.ndarray, ...]:
+        """The polynomials ``sum_a coef[a, f] phi_a`` at ``q``: values ``(..., F)``, with
+        ``order >= 1`` gradients ``(..., n, F)``, with ``order 2`` Hessians ``(..., n, n,
+        F)``. Cheaper than :meth:`evaluate` for few polynomials at many points: the
+        coefficients go into a dense ``(p+1)^n`` tensor contracted one variable at a time."""
+        u, s = self._scaled(q)
+        n, p = self.dim, int(self.degree)
+        coef = np.asarray(coef, dtype=float)
+        dense = np.zeros((p + 1,) * n + coef.shape[1:])
+        dense[tuple(self.indices.T)] = coef
+        flat_u = u.reshape(-1, n)
+        tabs = [legendre_table(flat_u[:, k], p) for k in range(n)]
+
+        def contract(derivs: tuple[int, ...]) -> np.ndarray:
+            # derivs[k]: order of the derivative in variable k
+            T = np.einsum("pi,i...->p...", tabs[0][derivs[0]] * s[0] ** derivs[0], dense)
+            for k in range(1, n):
+                T = np.einsum("pi,pi...->p...", tabs[k][derivs[k]] * s[k] ** derivs[k], T)
+            return T.reshape(u.shape[:-1] + coef.shape[1:])
+
+        zero = (0,) * n
+        val = contract(zero)
+        if order == 0:
+            return (val,)
+
+        def bump(*ks: int) -> tuple[int, ...]:
+            d = list(zero)
+            for k in ks:
+                d[k] += 1
+            return tuple(d)
+
+        grad = np.stack([contract(bump(k)) for k in range(n)], axis=u.ndim - 1)
+        if order == 1:
+            return val, grad
+        hess = np.stack([np.stack([contract(bump(i, j)) for j in range(n)], axis=u.ndim - 1)
+                         for i in range(n)], axis=u.ndim - 1)
+        return val, grad, hess

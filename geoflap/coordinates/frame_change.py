@@ -165,14 +165,14 @@ class FrameChange:
         """``beta (...)``, ``p (..., 2)``; ``order >= 1``: ``dbeta (..., n)``, ``dp (..., 2,
         n)``; ``order 2``: ``ddbeta (..., n, n)``, ``ddp (..., 2, n, n)``."""
         q = self._check(q)
-        out = self.basis.evaluate(q, order)
-        C = np.stack([self.beta, self.px, self.py])  # (3, B)
-        res = {"beta": out[0] @ self.beta, "p": out[0] @ C[1:].T}
+        C = np.stack([self.beta, self.px, self.py], axis=-1)  # (B, 3)
+        out = self.basis.combine(q, C, order)
+        res = {"beta": out[0][..., 0], "p": out[0][..., 1:]}
         if order >= 1:
-            g = np.einsum("...ib,cb->...ci", out[1], C)
+            g = np.swapaxes(out[1], -1, -2)  # (..., 3, n)
             res["dbeta"], res["dp"] = g[..., 0, :], g[..., 1:, :]
         if order >= 2:
-            hh = np.einsum("...ijb,cb->...cij", out[2], C)
+            hh = np.moveaxis(out[2], -1, -3)  # (..., 3, n, n)
             res["ddbeta"], res["ddp"] = hh[..., 0, :, :], hh[..., 1:, :, :]
         return res
 

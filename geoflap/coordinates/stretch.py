@@ -59,9 +59,9 @@ class Stretch:
         return {"rms": float(np.sqrt(np.mean(r * r))), "max": float(np.max(np.abs(r)))}
 
     def map(self, q: np.ndarray) -> np.ndarray:
-        """Stretched coordinates ``(..., 2)`` of shapes ``q (..., 2)`` inside the box (cubic
-        interpolation of the node positions)."""
-        from scipy.interpolate import RegularGridInterpolator
+        """Stretched coordinates ``(..., 2)`` of shapes ``q (..., 2)`` inside the box (the
+        interpolating bicubic spline of the node positions)."""
+        from scipy.interpolate import RectBivariateSpline
 
         q = np.asarray(q, dtype=float)
         lo = np.array([self.axes[0][0], self.axes[1][0]])
@@ -69,9 +69,9 @@ class Stretch:
         if np.any(q < lo - 1e-9) or np.any(q > hi + 1e-9):
             raise ValueError(f"shapes must lie in the stretched box {lo.tolist()} to "
                              f"{hi.tolist()}")
-        method = "cubic" if len(self.axes[0]) >= 4 else "linear"
-        out = [RegularGridInterpolator(self.axes, self.x[..., k], method=method)(q)
-               for k in range(2)]
+        k = min(3, len(self.axes[0]) - 1)
+        out = [RectBivariateSpline(*self.axes, self.x[..., c], kx=k, ky=k, s=0)(
+            q[..., 0], q[..., 1], grid=False) for c in range(2)]
         return np.stack(out, axis=-1)
 
 

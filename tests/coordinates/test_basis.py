@@ -43,3 +43,14 @@ def test_basis_is_orthogonal_on_its_box():
     off = G - np.diag(np.diag(G))
     assert np.abs(off).max() < 1e-13 * np.abs(np.diag(G)).max()
     assert not np.any(np.all(basis.indices == 0, axis=1))  # no constant
+
+
+def test_combine_agrees_with_the_basis_table():
+    basis = LegendreBasis((-1.0, 0.0, 2.0), (1.0, 3.0, 2.5), 4)
+    rng = np.random.default_rng(1)
+    coef = rng.normal(size=(basis.size, 2))
+    q = rng.uniform([-1, 0, 2], [1, 3, 2.5], (4, 3, 3))
+    full = basis.evaluate(q, order=2)
+    fast = basis.combine(q, coef, order=2)
+    for a, b in zip(full, fast, strict=True):
+        np.testing.assert_allclose(a @ coef, b, atol=1e-12)

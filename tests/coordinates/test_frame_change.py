@@ -3,6 +3,7 @@ the transformation's derivatives, chain3's reduction, files."""
 
 from __future__ import annotations
 
+import coordinate_fields
 import numpy as np
 import pytest
 
@@ -17,6 +18,26 @@ from geoflap.coordinates.frame_change import (
 )
 
 RNG = np.random.default_rng(16)
+
+
+@pytest.fixture
+def gradient_frame():
+    return coordinate_fields.gradient_frame()
+
+
+@pytest.fixture
+def gauge_frame():
+    return coordinate_fields.gauge_frame()
+
+
+@pytest.fixture
+def gauge_frame_3d():
+    return coordinate_fields.gauge_frame_3d()
+
+
+@pytest.fixture
+def curved_frame():
+    return coordinate_fields.curved_frame()
 
 
 def _norm_after(fr):

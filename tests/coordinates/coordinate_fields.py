@@ -1,10 +1,11 @@
 """Synthetic body frames whose connections are known in closed form (SymPy, exact
-derivatives)."""
+derivatives); each a cached function, so one instance per process."""
 
 from __future__ import annotations
 
+import functools
+
 import numpy as np
-import pytest
 import sympy as sp
 
 
@@ -61,13 +62,13 @@ METRIC2 = [[2 + sp.sin(Q2[0]), 0.4 * sp.cos(Q2[0] + Q2[1])],
            [0.4 * sp.cos(Q2[0] + Q2[1]), 1.5 + 0.3 * Q2[1] ** 2]]
 
 
-@pytest.fixture(scope="session")
+@functools.cache
 def gauge_frame():
     """A pure-gauge (exact) SE(2) connection with rotation, 2-D."""
     return SymbolicFrame("gauge", Q2, gauge_connection(Q2, B2, P2), METRIC2)
 
 
-@pytest.fixture(scope="session")
+@functools.cache
 def gradient_frame():
     """Each translational row a gradient, no rotation: ``A = (grad f_x, grad f_y, 0)``."""
     fx = sp.sin(Q2[0]) * sp.exp(Q2[1] / 3)
@@ -76,7 +77,7 @@ def gradient_frame():
     return SymbolicFrame("gradient", Q2, A, METRIC2)
 
 
-@pytest.fixture(scope="session")
+@functools.cache
 def curved_frame():
     """The gauge connection plus a part with curvature in every row."""
     A = sp.Matrix(gauge_connection(Q2, B2, P2))
@@ -85,7 +86,7 @@ def curved_frame():
     return SymbolicFrame("curved", Q2, A.tolist(), METRIC2)
 
 
-@pytest.fixture(scope="session")
+@functools.cache
 def gauge_frame_3d():
     qs = sp.symbols("q0 q1 q2")
     b = 0.3 * sp.sin(qs[0] + qs[2] / 2) + 0.1 * qs[1] * qs[2]
