@@ -87,10 +87,11 @@ def exact_net_motion(
 @dataclass(frozen=True)
 class GSPLinkParams(LinkParams):
     """:class:`LinkParams` in GeometricSystemPlotter's convention for the ellipse's rotational
-    added inertia, ``rho_f pi (a^2 - b^2)^2`` (no ``1/8``; geoflap's is ``rho_f pi (a^2 -
-    b^2)^2 / 8``, Newman). Only for comparing with that tool."""
+    added inertia: ``rho_f (a^2 - b^2)^2`` (its n-link chain model, ``Inertia_link.m``), without
+    the ``pi/8`` of Newman's ``rho_f pi (a^2 - b^2)^2 / 8`` that geoflap uses. Only for
+    comparing with that tool."""
 
     @property
     def added_inertia(self) -> tuple[float, float, float]:
         a, b, rf = self.a, self.b, self.rho_f
-        return (rf * math.pi * (a**2 - b**2) ** 2, rf * math.pi * b**2, rf * math.pi * a**2)
+        return (rf * (a**2 - b**2) ** 2, rf * math.pi * b**2, rf * math.pi * a**2)

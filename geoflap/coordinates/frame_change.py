@@ -55,8 +55,8 @@ from geoflap.model.registry import Frame, Model
 TRANSLATIONS = ("poisson", "coupled")
 #: Inner products on one-forms for the decomposition.
 METRICS = ("euclidean", "reduced")
-#: Default polynomial degree (chain3's frame change converges to ~1e-6 there; see the docs).
-DEFAULT_DEGREE = 16
+#: Default polynomial degree (chain3 on [-2.5, 2.5]^2: h to ~1e-4; docs/coordinates.md).
+DEFAULT_DEGREE = 24
 
 
 @runtime_checkable
