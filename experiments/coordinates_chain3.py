@@ -203,7 +203,7 @@ def figures(base, opt, summary, out):
         orders = {fr: data[fr]["orders"] for fr in ("middle", "optimal")}
         maps.save(maps.estimate_errors(radii, errs, orders,
                                        f"chain3: circles (aspect 0.7) about ({key})"),
-                  out / f"chain3_estimate_errors_{key.replace(',', '_')}")
+                  out / f"chain3_estimate_errors_{key.replace(',', '_').replace('.', 'p')}")
 
 
 def main() -> None:

@@ -213,7 +213,8 @@ def estimate_errors(sizes: np.ndarray, errors: dict[str, dict[str, np.ndarray]],
 
 
 def save(fig, path: str | Path) -> list[Path]:
-    """Write the figure as PNG (200 dpi) and PDF beside it (``path``'s suffix is replaced),
+    """Write the figure as PNG (200 dpi) and PDF beside it (a ``.png``/``.pdf`` suffix of
+    ``path`` is replaced, anything else kept),
     each through :func:`geoflap.io.atomic_write`; closes the figure."""
     import io
 
@@ -225,7 +226,8 @@ def save(fig, path: str | Path) -> list[Path]:
     for suffix in (".png", ".pdf"):
         buf = io.BytesIO()
         fig.savefig(buf, format=suffix[1:], dpi=200)
-        target = path.with_suffix(suffix)
+        stem = path.with_suffix("") if path.suffix in (".png", ".pdf") else path
+        target = stem.with_name(stem.name + suffix)
         atomic_write(target, buf.getvalue())
         out.append(target)
     plt.close(fig)

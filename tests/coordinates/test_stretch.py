@@ -39,9 +39,12 @@ def test_constant_metric_is_an_isometry_from_a_wrong_start():
 
 def test_flat_metric_distortion_falls_as_h_squared():
     box = Box.square(1.0)
-    d = [metric_stretch(_pullback, box, n=n).distortion()["rms"] for n in (9, 17, 33)]
-    orders = np.log2(np.array(d[:-1]) / np.array(d[1:]))
-    assert np.all(orders > 1.8), (d, orders)
+    dist = [metric_stretch(_pullback, box, n=n).distortion() for n in (9, 17, 33)]
+    for key in ("rms", "max"):
+        d = np.array([x[key] for x in dist])
+        orders = np.log2(d[:-1] / d[1:])
+        assert np.all(orders > 1.8), (key, d, orders)
+    assert all(x["folded"] == 0.0 for x in dist)
 
 
 def test_stretched_map_interpolates_the_nodes():
@@ -55,4 +58,4 @@ def test_stretched_map_interpolates_the_nodes():
 def test_chain3_metric_is_curved():
     s = metric_stretch(ModelFrame.of("chain3").metric, Box.square(1.0), n=13)
     dist = s.distortion()
-    assert 1e-4 < dist["rms"] < 0.2  # not flat, but drawable
+    assert 1e-4 < dist["rms"] < 0.2 and dist["folded"] == 0.0  # curved, but drawable
