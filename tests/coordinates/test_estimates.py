@@ -97,3 +97,17 @@ def test_optimal_frame_never_increases_the_bvi_error(frames):
         eb, eo = estimates(base, s).errors()["bvi"], estimates(opt, s).errors()["bvi"]
         ratios.append(np.hypot(*eo) / np.hypot(*eb))
     assert max(ratios) < 1.0, ratios
+
+
+def test_abelian_flapper_frame_stays_exact():
+    # flapper4's middle-se2 frame moves along y only: every frame change that keeps it so
+    # leaves the BVI exact, and the optimal frame's y row is a gauge of the original
+    from geoflap.coordinates.domain import ConvexPolygon
+
+    diamond = ConvexPolygon(((2.0, 0.0), (0.0, 2.0), (-2.0, 0.0), (0.0, -2.0)))
+    opt = optimal_frame("flapper4", diamond, degree=12)
+    assert opt.info["norm_after"]["y"] < 0.3 * opt.info["norm_before"]["y"]
+    s = ellipse_samples(0.4, 0.3, 0.5, 0.4)
+    e = estimates(opt, s)
+    np.testing.assert_allclose(e.bvi, e.exact, atol=1e-12)
+    np.testing.assert_allclose(e.exact, estimates(opt.base, s).exact, atol=1e-12)
