@@ -315,6 +315,9 @@ def optimal_coordinates(
     A = base.connection(pts)
     W = dens = None
     if metric == "reduced":
+        if not callable(getattr(base, "metric", None)):
+            raise ValueError(f"metric='reduced' needs a frame with a metric(q) method; "
+                             f"{base.name!r} has none (use metric='euclidean')")
         M = base.metric(pts)
         W, dens = np.linalg.inv(M), np.sqrt(np.linalg.det(M))
     free = LegendreBasis(tuple(lo), tuple(hi), degree, constant=False)
