@@ -44,13 +44,14 @@ def _norm_after(fr):
     return np.array(list(fr.info["norm_after"].values()))
 
 
-def test_exact_gradient_connection_is_removed_to_rounding(gradient_frame):
-    # A = (grad f_x, grad f_y, 0): both translation steps are plain Poisson problems
+def test_exact_gradient_connection_is_removed_entirely(gradient_frame):
+    # A = (grad f_x, grad f_y, 0): both translation steps are plain Poisson problems; the
+    # remainder falls geometrically with the degree (f is not a polynomial)
     box = Box.square(1.0)
     before = optimal_coordinates(gradient_frame, box, 4).info["norm_before"]
     errs = [np.abs(_norm_after(optimal_coordinates(gradient_frame, box, d))).max()
             for d in (6, 10, 14, 18)]
-    assert min(before.values()) == 0.0 or max(before.values()) > 0.5
+    assert before["x"] > 0.5 and before["y"] > 0.5 and before["beta"] == 0.0
     assert errs[-1] < 1e-9 and errs == sorted(errs, reverse=True)
 
 
