@@ -24,7 +24,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from geoflap.geometry import fourier
+from geoflap.geometry import continuous
 from geoflap.geometry.reduction import Reduced, reduce
 from geoflap.model.params import PAPER, LinkParams
 from geoflap.model.registry import Model
@@ -73,10 +73,14 @@ def torques(
 def torques_from(r: Reduced, samples: np.ndarray, period: float | np.ndarray) -> np.ndarray:
     """:func:`torques` from an already evaluated :class:`~geoflap.geometry.reduction.Reduced`
     (``order >= 1``) at the samples."""
-    T = _period(period)[..., None, None]
-    d1 = fourier.spectral_derivative(samples)
-    vel = d1 / T
-    acc = fourier.spectral_derivative(d1) / T**2
+    vel, acc = continuous.derivatives(samples, _period(period))  # exact, Nyquist included
+    return inverse_dynamics(r, vel, acc)
+
+
+def inverse_dynamics(r: Reduced, vel: np.ndarray, acc: np.ndarray) -> np.ndarray:
+    """``tau = M acc + (dM/dt) vel - 1/2 vel^T dM vel`` (..., P, 2) from an evaluated
+    :class:`~geoflap.geometry.reduction.Reduced` (``order >= 1``) and the velocity and
+    acceleration at the same points."""
     M, dM = r.M, r.dM
     v0, v1 = vel[..., 0], vel[..., 1]
     # tau = M acc + (dM/dt) v - 1/2 (v^T d_i M v), dM/dt = v_j d_j M
@@ -128,15 +132,30 @@ def torque_effort(
     period: float | np.ndarray = 1.0,
     params: LinkParams = PAPER,
     method: str = "continuous",
+    rtol: float = continuous.RTOL,
 ) -> np.ndarray:
-    """``W = integral_0^T |tau|^2 dt`` (trapezoidal, spectrally accurate), shape (...)."""
-    if method == "continuous":
-        tau = torques(model, samples, period, params)
-    elif method == "discrete":
-        tau = discrete_torques(model, samples, period, params)
-    else:
+    """``W = integral_0^T |tau|^2 dt``, shape (...).
+
+    ``method='continuous'``: of the interpolant, quadrature refined until its estimated error
+    is below ``rtol`` relative (:func:`geoflap.geometry.continuous.adaptive_integrals`);
+    ``'discrete'``: the discrete torques' trapezoidal sum at the samples.
+    """
+    th = np.asarray(samples, dtype=float)
+    T = np.broadcast_to(_period(period), th.shape[:-2])
+    if method == "discrete":
+        tau = discrete_torques(model, th, T, params)
+        return T * np.mean(np.sum(tau**2, axis=-1), axis=-1)
+    if method != "continuous":
         raise ValueError(f"method must be 'continuous' or 'discrete', got {method!r}")
-    return _period(period) * np.mean(np.sum(tau**2, axis=-1), axis=-1)
+    Tf = np.ascontiguousarray(T).reshape(-1)
+
+    def integrand(fine, vel, acc, index: np.ndarray) -> np.ndarray:
+        T = Tf[index, None, None]
+        tau = inverse_dynamics(reduce(model, fine, params, order=1), vel / T, acc / T**2)
+        return (np.sum(tau**2, axis=-1) * Tf[index, None])[..., None, :]
+
+    res = continuous.adaptive_integrals(integrand, th.reshape(-1, *th.shape[-2:]), rtol)
+    return res.values[:, 0].reshape(th.shape[:-2])
 
 
 def energy_cost(
@@ -144,17 +163,33 @@ def energy_cost(
     samples: np.ndarray,
     period: float | np.ndarray = 1.0,
     params: LinkParams = PAPER,
+    rtol: float = continuous.RTOL,
 ) -> np.ndarray:
-    """Mechanical-energy cost ``E = integral_0^T thetadot^T M thetadot dt``, shape (...)."""
+    """Mechanical-energy cost ``E = integral_0^T thetadot^T M thetadot dt`` of the
+    interpolant, shape (...), to ``rtol`` relative (as :func:`torque_effort`)."""
     th = np.asarray(samples, dtype=float)
-    return energy_cost_from(reduce(model, th, params), th, period)
+    T = np.broadcast_to(_period(period), th.shape[:-2])
+    Tf = np.ascontiguousarray(T).reshape(-1)
+
+    def integrand(fine, vel, acc, index: np.ndarray) -> np.ndarray:
+        return _energy_integrand(reduce(model, fine, params), vel, Tf[index])[..., None, :]
+
+    res = continuous.adaptive_integrals(integrand, th.reshape(-1, *th.shape[-2:]), rtol)
+    return res.values[:, 0].reshape(th.shape[:-2])
 
 
-def energy_cost_from(r: Reduced, samples: np.ndarray, period: float | np.ndarray) -> np.ndarray:
-    """:func:`energy_cost` from an evaluated :class:`~geoflap.geometry.reduction.Reduced`."""
-    T = _period(period)
-    v = fourier.spectral_derivative(samples) / T[..., None, None]
+def _energy_integrand(r: Reduced, vel: np.ndarray, T: np.ndarray) -> np.ndarray:
+    """``T thetadot^T M thetadot`` (..., P) from ``d theta/du`` (``u = t/T``)."""
+    v = vel / T[..., None, None]
     M = r.M
     vmv = M[..., 0, 0] * v[..., 0] ** 2 + 2 * M[..., 0, 1] * v[..., 0] * v[..., 1] \
         + M[..., 1, 1] * v[..., 1] ** 2
-    return T * np.mean(vmv, axis=-1)
+    return T[..., None] * vmv
+
+
+def energy_cost_from(r: Reduced, samples: np.ndarray, period: float | np.ndarray) -> np.ndarray:
+    """``E`` by the trapezoidal rule at the samples themselves, from an evaluated
+    :class:`~geoflap.geometry.reduction.Reduced` (the interpolant's ``E`` only when the
+    samples resolve the integrand; :func:`energy_cost` refines)."""
+    T = _period(period)
+    return np.mean(_energy_integrand(r, continuous.derivatives(samples)[0], T), axis=-1)
