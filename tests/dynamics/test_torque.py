@@ -63,7 +63,9 @@ def test_evaluate_agrees_with_the_separate_cost_functions(model):
     e = evaluate(model, STROKE, T)
     assert float(e.W) == pytest.approx(float(torque_effort(model, STROKE, T)), rel=1e-12)
     assert float(e.E) == pytest.approx(float(energy_cost(model, STROKE, T)), rel=1e-12)
-    assert float(e.D) == pytest.approx(float(net_displacement(model, STROKE)), rel=1e-12)
+    # chain3's D is a holonomy: evaluate doubles the Magnus steps until it settles (1e-10)
+    assert float(e.D) == pytest.approx(float(net_displacement(model, STROKE)),
+                                       rel=1e-12 if model == "flapper4" else 1e-10)
 
 
 def test_reversal_keeps_effort_and_flips_distance():
