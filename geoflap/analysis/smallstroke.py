@@ -31,7 +31,8 @@ from dataclasses import dataclass
 import numpy as np
 from scipy import optimize
 
-from geoflap.admissible.region import Polygon, diamond
+from geoflap.admissible.collision import CollisionFree
+from geoflap.admissible.polygon import Polygon, diamond
 from geoflap.geometry.local_connection import forward_curvature
 from geoflap.geometry.reduction import reduce
 from geoflap.model.params import PAPER, LinkParams
@@ -108,39 +109,64 @@ class SmallStrokeMap:
 def infimum(
     model: str | Model,
     params: LinkParams = PAPER,
-    polygon: Polygon | None = None,
+    polygon: Polygon | CollisionFree | None = None,
     period: float = 1.0,
     cost: str = "torque",
     n: int = 201,
+    within: Polygon | None = None,
 ) -> SmallStrokeMap:
-    """Map ``delta_0`` over the polygon and locate its infimum.
+    """Map ``delta_0`` over an admissible region and locate its infimum.
 
-    The grid minimum is refined by SLSQP under the polygon's linear constraints from the
-    best grid points; minima within ``1e-9`` relative and ``1e-6`` rad are merged, so
-    symmetric minima (e.g. the flapper's ``theta -> -theta``) are all reported.
+    ``polygon``: a :class:`~geoflap.admissible.polygon.Polygon` (default the diamond), mapped
+    over its bounding box, or a :class:`~geoflap.admissible.collision.CollisionFree` set,
+    mapped over ``[-pi, pi]^2`` (``within``: also inside that polygon). The grid minimum is refined by SLSQP under the region's
+    constraints (the polygon's linear rows, or every link pair's clearance ``sigma >= 0`` with
+    its analytic gradient) from the best grid points; minima within ``1e-9`` relative and
+    ``1e-6`` rad are merged, so symmetric minima (e.g. the flapper's ``theta -> -theta``) are
+    all reported.
     """
     m = get_model(model)
     poly = polygon if polygon is not None else diamond()
-    lo, hi = poly.vertices.min(axis=0), poly.vertices.max(axis=0)
+    if isinstance(poly, CollisionFree):
+        lo, hi = np.full(2, -np.pi), np.full(2, np.pi)
+        cons = [{"type": "ineq", "fun": lambda x: poly.clearance(x),
+                 "jac": lambda x: poly.clearance(x, gradient=True)[1]}]
+
+        if within is not None:
+            Gw, hw = within.inequalities()
+            cons.append({"type": "ineq", "fun": lambda x: hw - Gw @ x, "jac": lambda x: -Gw})
+
+        def inside(x: np.ndarray, tol: float) -> np.ndarray:
+            ok = poly.contains(x, tol=tol) & np.all(np.abs(x) <= np.pi + tol, axis=-1)
+            return ok if within is None else ok & within.contains(x, tol=tol)
+
+        bounds = [(-np.pi, np.pi)] * 2
+    else:
+        if within is not None:
+            raise ValueError("within= needs a CollisionFree region; intersect polygons with "
+                             "Polygon.from_inequalities")
+        lo, hi = poly.vertices.min(axis=0), poly.vertices.max(axis=0)
+        G, h = poly.inequalities()
+        cons = [{"type": "ineq", "fun": lambda x: h - G @ x, "jac": lambda x: -G}]
+        inside = poly.contains
+        bounds = None
     t1, t2 = np.linspace(lo[0], hi[0], n), np.linspace(lo[1], hi[1], n)
     grid = np.stack(np.meshgrid(t1, t2, indexing="xy"), axis=-1)
-    inside = poly.contains(grid, tol=1e-12)
-    vals = np.where(inside, small_stroke_limit(m, grid, params, period, cost), np.inf)
-    G, h = poly.inequalities()
+    vals = np.where(inside(grid, 1e-12), small_stroke_limit(m, grid, params, period, cost),
+                    np.inf)
 
     def f(x: np.ndarray) -> float:
         return float(np.log(small_stroke_limit(m, x, params, period, cost)))
 
-    cons = [{"type": "ineq", "fun": lambda x: h - G @ x, "jac": lambda x: -G}]
     order = np.argsort(vals, axis=None)[:12]
     found: list[tuple[float, np.ndarray]] = []
     for flat in order:
         x0 = grid.reshape(-1, 2)[flat]
         if not np.isfinite(vals.reshape(-1)[flat]):
             continue
-        res = optimize.minimize(f, x0, method="SLSQP", constraints=cons,
+        res = optimize.minimize(f, x0, method="SLSQP", constraints=cons, bounds=bounds,
                                 options={"ftol": 1e-14, "maxiter": 200})
-        x = res.x if poly.contains(res.x, tol=1e-9) else x0
+        x = res.x if inside(res.x, 1e-9) else x0
         found.append((float(np.exp(f(x))), x))
     best = min(v for v, _ in found)
     at: list[np.ndarray] = []
@@ -149,3 +175,44 @@ def infimum(
             at.append(x)
     return SmallStrokeMap(t1, t2, vals, best, tuple((float(a), float(b)) for a, b in at),
                           cost, period)
+
+
+@dataclass(frozen=True)
+class ClearanceSensitivity:
+    """The collision-free small-stroke infimum against the clearance rule's parameter:
+    ``joint_clearance (k,)``, ``infimum (k,)`` and ``at`` (one minimiser per value), and the
+    logarithmic slope ``d log(inf) / d log(joint_clearance)`` at the middle value (central
+    differences on a log scale)."""
+
+    joint_clearance: np.ndarray
+    infimum: np.ndarray
+    at: tuple[tuple[float, float], ...]
+    log_slope: float
+
+
+def clearance_sensitivity(
+    model: str | Model,
+    params: LinkParams = PAPER,
+    factors: tuple[float, ...] = (0.5, 0.8, 1.0, 1.25, 2.0),
+    period: float = 1.0,
+    cost: str = "torque",
+    n: int = 201,
+) -> ClearanceSensitivity:
+    """:func:`infimum` over the collision-free set for ``joint_clearance = factor * b``.
+
+    ``factors`` must be increasing, odd in number and geometric about their middle one, which
+    is where the slope is taken.
+    """
+    f = np.asarray(factors, dtype=float)
+    k = f.size
+    if k < 3 or k % 2 == 0 or np.any(np.diff(f) <= 0) or np.any(f <= 0):
+        raise ValueError(f"factors must be an odd number >= 3 of increasing positive values, "
+                         f"got {factors!r}")
+    mid = k // 2
+    jc = f * params.b
+    maps = [infimum(model, params, CollisionFree(model, params, float(j)), period, cost, n)
+            for j in jc]
+    inf = np.array([mp.infimum for mp in maps])
+    lo, hi = mid - 1, mid + 1
+    slope = float(np.log(inf[hi] / inf[lo]) / np.log(jc[hi] / jc[lo]))
+    return ClearanceSensitivity(jc, inf, tuple(mp.at[0] for mp in maps), slope)

@@ -6,7 +6,9 @@ Notation (shared with :mod:`geoflap.dynamics.displacement` and :mod:`geoflap.geo
   period, default 1, so by default time is measured in periods); ``u = t / T``.
 * A :class:`Stroke` holds ``N`` samples ``theta_k = theta(t_k)``, ``t_k = k T / N``,
   ``k = 0..N-1`` (the first sample is not repeated), as an array ``(N, 2)``. Between samples
-  the stroke is the trigonometric interpolant of :mod:`geoflap.geometry.fourier`; ``velocity`` and
+  the stroke is the trigonometric interpolant of :mod:`geoflap.geometry.continuous` (for even
+  ``N`` the Nyquist mode is a pure cosine); every integral and admissibility test is that
+  curve's; ``velocity`` and
   ``acceleration`` are its derivatives ``d theta/dt``, ``d2 theta/dt2`` at the samples
   (rad per time unit, and per time unit squared).
 * Fourier form: ``theta(t) = mean + sum_{m=1..K} (a_m cos(2 pi m t/T) + b_m sin(2 pi m t/T))``
@@ -45,7 +47,7 @@ from typing import Any, NamedTuple
 import numpy as np
 
 from geoflap.dynamics.displacement import MIN_SAMPLES, periodic_samples
-from geoflap.geometry import fourier
+from geoflap.geometry import continuous, fourier
 from geoflap.geometry.reduction import as_shapes, reduce
 from geoflap.io import atomic_write
 from geoflap.model.params import PAPER, LinkParams
@@ -129,21 +131,9 @@ def _speeds(theta: np.ndarray, thdot: np.ndarray, kind: str, model: Any,
 
 
 def _fine(samples: np.ndarray, p: int) -> tuple[np.ndarray, np.ndarray]:
-    """The interpolant and its ``d/du`` at ``u = j/p`` (``p >= 2 N``), by FFT zero padding.
-
-    Same interpolant as :func:`geoflap.geometry.fourier.interpolate` (Nyquist mode a pure cosine),
-    in
-    ``O(p log p)``.
-    """
-    n = samples.shape[0]
-    spec = np.fft.rfft(samples, axis=0) * (p / n)
-    if n % 2 == 0:
-        spec[-1] *= 0.5
-    pad = np.zeros((p // 2 + 1, samples.shape[1]), dtype=complex)
-    pad[: spec.shape[0]] = spec
-    m = np.arange(pad.shape[0])
-    values = np.fft.irfft(pad, n=p, axis=0)
-    deriv = np.fft.irfft(pad * (2j * np.pi * m)[:, None], n=p, axis=0)
+    """The interpolant and its ``d/du`` at ``u = j/p`` (``p >= N``), by FFT zero padding
+    (:func:`geoflap.geometry.continuous.upsample_with_derivatives`, the one definition)."""
+    values, deriv, _ = continuous.upsample_with_derivatives(samples, p)
     return values, deriv
 
 
@@ -760,23 +750,29 @@ class Stroke:
     # ------------------------------------------------------------------ constraints
     def check_admissible(self, polygon: Any = None, allow_outside: bool = False,
                          tol: float = 1e-12) -> np.ndarray:
-        """Distances (N,) of the samples outside ``polygon`` (0 inside), radians.
+        """Distances (N,) of the samples outside ``polygon`` (0 inside), in its
+        ``violation_unit`` (rad for polygons); the verdict is the whole interpolant's.
 
-        ``polygon``: a :class:`geoflap.admissible.region.Polygon`, default the paper's diamond
-        ``|theta1| + |theta2| <= pi``. A sample is outside when its excess exceeds ``tol``.
-        Unless ``allow_outside``, raises :class:`ValueError` naming how many samples are
-        outside, the first few (index, theta, excess) and the largest excess. Only the
-        samples are checked, not the interpolant between them.
+        ``polygon``: any admissible region (a :class:`geoflap.admissible.Polygon`, default the
+        paper's diamond ``|theta1| + |theta2| <= pi``, or a
+        :class:`geoflap.admissible.CollisionFree` set). Unless ``allow_outside``, raises
+        :class:`ValueError` when the interpolant's largest violation
+        (``polygon.curve_violation``) exceeds ``tol``, naming the samples outside (index,
+        theta, excess) and the largest excess, or saying that the curve leaves the region
+        between samples that are all inside.
         """
         if polygon is None:
-            from geoflap.admissible import region as admissible
+            from geoflap.admissible.polygon import diamond
 
-            polygon = admissible.diamond()
+            polygon = diamond()
         if isinstance(tol, bool) or not isinstance(tol, numbers.Real) or not tol >= 0:
             raise ValueError(f"tol must be a number >= 0 (radians), got {_show(tol)}")
         excess = np.asarray(polygon.violation(self.samples), dtype=float)
+        if allow_outside:
+            return excess
+        curve = float(polygon.curve_violation(self.samples))
         outside = np.nonzero(excess > tol)[0]
-        if outside.size and not allow_outside:
+        if outside.size:
             first = ", ".join(
                 f"k={k} theta=({self.samples[k, 0]:.6g}, {self.samples[k, 1]:.6g}) outside by "
                 f"{excess[k]:.3g}"
@@ -785,12 +781,34 @@ class Stroke:
             worst = int(np.argmax(excess))
             raise ValueError(
                 f"stroke is not admissible: {outside.size} of {self.n} samples lie outside "
-                f"{polygon!r} by more than tol={tol:g} rad (first: {first}"
+                f"{polygon!r} by more than tol={tol:g} (first: {first}"
                 f"{', ...' if outside.size > 5 else ''}); largest excess {excess[worst]:.3g} rad "
-                f"at k={worst}; shrink the stroke or pass allow_outside=True"
+                f"at k={worst}, {curve:.3g} on the interpolant; shrink the stroke or pass "
+                f"allow_outside=True"
+            )
+        if curve > tol:
+            raise ValueError(
+                f"stroke is not admissible: all {self.n} samples lie inside {polygon!r} but "
+                f"their trigonometric interpolant leaves it by {curve:.3g} "
+                f"({polygon.violation_unit}) between samples; shrink the stroke, add samples "
+                f"or pass allow_outside=True"
             )
         return excess
 
     def is_admissible(self, polygon: Any = None, tol: float = 1e-12) -> bool:
-        """True when every sample lies inside ``polygon`` (default the diamond) up to ``tol``."""
-        return not np.any(self.check_admissible(polygon, allow_outside=True, tol=tol) > tol)
+        """True when the whole interpolant lies inside ``polygon`` (default the diamond) up to
+        ``tol`` (its ``curve_violation``)."""
+        if polygon is None:
+            from geoflap.admissible.polygon import diamond
+
+            polygon = diamond()
+        return float(polygon.curve_violation(self.samples)) <= tol
+
+    def max_violation(self, polygon: Any = None) -> float:
+        """The interpolant's largest violation of ``polygon`` (default the diamond), in its
+        ``violation_unit``."""
+        if polygon is None:
+            from geoflap.admissible.polygon import diamond
+
+            polygon = diamond()
+        return float(polygon.curve_violation(self.samples))

@@ -380,3 +380,16 @@ def test_check_admissible_reports_indices_and_distances():
     with pytest.raises(ValueError, match=r"tol must be a number >= 0.*-1"):
         small.check_admissible(tol=-1)
 
+
+
+def test_admissibility_is_the_interpolants():
+    """All samples inside the diamond, the curve between them outside: not admissible."""
+    t = 2 * np.pi * np.arange(32) / 32
+    c, r = np.array([1.0, 0.9]), np.array([1.2, 0.9])
+    s = Stroke(c + np.stack([r[0] * np.cos(t), r[1] * np.sin(t)], -1))
+    s = Stroke(s.samples * (math.pi - 1e-9) / np.abs(s.samples).sum(axis=1).max())
+    assert np.all(s.check_admissible(allow_outside=True) == 0)  # every sample inside
+    assert not s.is_admissible()
+    assert s.max_violation() > 1e-4
+    with pytest.raises(ValueError, match="all 32 samples lie inside .* leaves it by"):
+        s.check_admissible()
