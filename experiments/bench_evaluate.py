@@ -122,6 +122,10 @@ def main() -> None:
             ("sympy.lambdify unsimplified, batched (scaled)", t_lam)]
     for name, t in rows:
         print(f"{name:<44}{t:>10.3f}{n / t:>12.0f}{t / t_thr:>9.1f}")
+    e = evaluate("flapper4", strokes, rotation=False)
+    refined = np.count_nonzero(e.points > strokes.shape[1])
+    print(f"continuous integrals (rtol 1e-10): {refined} of {n} strokes needed more than their "
+          f"{strokes.shape[1]} samples (at most {int(e.points.max())} points)")
     print(f"lambdify agrees with generated code to {err_lam:.1e} relative; "
           f"goal: >= 20,000 strokes/s on 2 cores")
 

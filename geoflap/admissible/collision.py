@@ -557,8 +557,10 @@ class CollisionFree:
                     best[ib[k]], when[ib[k]] = val[k], tm[k] % 1.0
         return best.reshape(shape), when.reshape(shape)
 
-    def curve_violation(self, samples: np.ndarray) -> np.ndarray:
-        """Largest :meth:`violation` over each stroke's interpolant, ``(...)``."""
+    def curve_violation(self, samples: np.ndarray, rfft: np.ndarray | None = None
+                        ) -> np.ndarray:
+        """Largest :meth:`violation` over each stroke's interpolant, ``(...)`` (``rfft`` is
+        accepted for the :class:`~geoflap.admissible.polygon.Region` protocol and unused)."""
         return np.maximum(-self.curve_min_clearance(samples)[0], 0.0)
 
 

@@ -56,7 +56,8 @@ class Region(Protocol):
 
     def violation(self, theta) -> np.ndarray: ...
 
-    def curve_violation(self, samples: np.ndarray) -> np.ndarray: ...
+    def curve_violation(self, samples: np.ndarray, rfft: np.ndarray | None = None
+                        ) -> np.ndarray: ...
 
 
 # Relative tolerance of the polygon geometry (collinearity, feasibility), times the size.
@@ -328,9 +329,11 @@ class Polygon:
         return ("rad (Euclidean distance to the most violated edge line; for the diamond "
                 "the L1 excess |theta1| + |theta2| - pi divided by sqrt 2)")
 
-    def curve_violation(self, samples: np.ndarray) -> np.ndarray:
+    def curve_violation(self, samples: np.ndarray, rfft: np.ndarray | None = None
+                        ) -> np.ndarray:
         """Largest :meth:`violation` over the trigonometric interpolant of each stroke
-        ``samples (..., N, 2)`` -> ``(...)``, rad, within ``1e-12`` rad of the true maximum.
+        ``samples (..., N, 2)`` -> ``(...)``, rad, within ``1e-12`` rad of the true maximum
+        (``rfft``: the samples' ``np.fft.rfft`` along the sample axis, if already computed).
 
         Each edge function ``f_i(t) = G_i theta(t) - h_i`` is a trigonometric polynomial with
         ``|f_i''| <= B = sum_m (2 pi m)^2 |C_m|`` (``C_m`` the interpolant's coefficients, period
@@ -343,7 +346,8 @@ class Polygon:
         th = np.asarray(samples, dtype=float)
         shape, n = th.shape[:-2], th.shape[-2]
         flat = th.reshape(-1, n, 2)
-        C = np.abs(continuous.spectrum(flat))
+        raw = np.fft.rfft(flat, axis=-2) if rfft is None else rfft.reshape(-1, *rfft.shape[-2:])
+        C = np.abs(raw) / n
         C[:, 1:(n + 1) // 2] *= 2.0  # the modes 0 < m < N/2 carry +m and -m
         m = np.arange(C.shape[1])
         B = np.einsum("m,bm->b", (2 * np.pi * m) ** 2, np.hypot(C[..., 0], C[..., 1]))

@@ -119,11 +119,11 @@ def infimum(
 
     ``polygon``: a :class:`~geoflap.admissible.polygon.Polygon` (default the diamond), mapped
     over its bounding box, or a :class:`~geoflap.admissible.collision.CollisionFree` set,
-    mapped over ``[-pi, pi]^2`` (``within``: also inside that polygon). The grid minimum is refined by SLSQP under the region's
-    constraints (the polygon's linear rows, or every link pair's clearance ``sigma >= 0`` with
-    its analytic gradient) from the best grid points; minima within ``1e-9`` relative and
-    ``1e-6`` rad are merged, so symmetric minima (e.g. the flapper's ``theta -> -theta``) are
-    all reported.
+    mapped over ``[-pi, pi]^2`` (``within``: also inside that polygon). The grid minimum is
+    refined by SLSQP under the region's constraints (the polygon's linear rows, or every link
+    pair's clearance ``sigma >= 0`` with its analytic gradient) from the best grid points;
+    minima within ``1e-9`` relative and ``1e-6`` rad are merged, so symmetric minima (e.g. the
+    flapper's ``theta -> -theta``) are all reported.
     """
     m = get_model(model)
     poly = polygon if polygon is not None else diamond()

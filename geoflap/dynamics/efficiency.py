@@ -177,7 +177,7 @@ def _rotation_frame(m: Model):
 
 
 def _integrals(m: Model, th: np.ndarray, T: np.ndarray, params: LinkParams, rotation: bool,
-               rtol: float) -> tuple[np.ndarray, continuous.Integrals]:
+               rtol: float, rfft: np.ndarray) -> tuple[np.ndarray, continuous.Integrals]:
     """``(D, W, E, rotation)`` columns (B, 4) of strokes ``th (B, N, 2)`` on their interpolant."""
     fr, row = m.forward_frame()
     rot_fr = _rotation_frame(m) if rotation else None
@@ -196,7 +196,7 @@ def _integrals(m: Model, th: np.ndarray, T: np.ndarray, params: LinkParams, rota
 
     # the rotation column (zero by symmetry for the flapper: rounding noise) is computed on
     # the grid the other three need, not tested
-    res = continuous.adaptive_integrals(integrands, th, rtol, checked=3)
+    res = continuous.adaptive_integrals(integrands, th, rtol, checked=3, rfft=rfft)
     cols = res.values
     if rot_fr is None:
         cols = np.concatenate([cols, np.full(cols.shape[:-1] + (1,), np.nan)], axis=-1)
@@ -285,7 +285,8 @@ def evaluate(
             for key in _ARRAY_FIELDS}, violation_unit=poly.violation_unit)
     flat = th.reshape(batch, *th.shape[-2:])
     Tf = np.ascontiguousarray(T).reshape(batch)
-    cols, res = _integrals(m, flat, Tf, params, rotation, rtol)
+    raw = np.fft.rfft(flat, axis=-2)  # shared by the quadrature and the curve test
+    cols, res = _integrals(m, flat, Tf, params, rotation, rtol, raw)
     D, W, E, rot = cols.T
     if torque_method == "discrete":
         tau = discrete_torques(m, flat, Tf, params)
@@ -294,7 +295,7 @@ def evaluate(
     extent = np.ptp(flat, axis=-2).max(axis=-1)
     degenerate = np.abs(D) <= DEGENERATE_RTOL * np.maximum(extent, 1e-300) ** 2
     absd = np.where(degenerate, 1.0, np.abs(D))
-    violation = np.asarray(poly.curve_violation(flat), dtype=float)
+    violation = np.asarray(poly.curve_violation(flat, rfft=raw), dtype=float)
     fields = dict(
         D=D, W=W, E=E, delta=np.where(degenerate, np.inf, W / absd),
         energy_per_distance=np.where(degenerate, np.inf, E / absd), net_rotation=rot,

@@ -72,22 +72,24 @@ def upsample(samples: np.ndarray, points: int) -> np.ndarray:
     return upsample_with_derivatives(samples, points, derivatives=False)[0]
 
 
-def upsample_with_derivatives(samples: np.ndarray, points: int, derivatives: bool = True
-                              ) -> tuple[np.ndarray, ...]:
+def upsample_with_derivatives(samples: np.ndarray, points: int, derivatives: bool = True,
+                              rfft: np.ndarray | None = None) -> tuple[np.ndarray, ...]:
     """``(theta, d theta/du, d2 theta/du2)`` of the interpolant at ``points >= N`` uniform
     times ``u = j / points`` (period 1), each (..., points, d).
 
     The derivatives are taken on the stroke's own spectrum (modes above ``N/2`` exactly zero),
     not on the fine samples, so FFT rounding in the padded modes is not amplified by
-    ``points^2``. ``points == N`` gives :func:`derivatives` at the samples.
+    ``points^2``. ``points == N`` gives :func:`derivatives` at the samples. ``rfft``: the
+    samples' ``np.fft.rfft`` along the sample axis, when already computed.
     """
     th = np.asarray(samples, dtype=float)
     n = th.shape[-2]
+    raw = np.fft.rfft(th, axis=-2) if rfft is None else rfft
     if points == n:
-        return (th, *_node_derivatives(th)) if derivatives else (th,)
+        return (th, *_node_derivatives(th, raw)) if derivatives else (th,)
     if points < n:
         raise ValueError(f"upsample needs points >= N = {n}, got {points}")
-    spec = np.fft.rfft(th, axis=-2) * (points / n)
+    spec = raw * (points / n)
     if n % 2 == 0:
         spec[..., n // 2, :] *= 0.5  # the cosine's other half sits at -N/2
     k = spec.shape[-2]
@@ -103,9 +105,10 @@ def upsample_with_derivatives(samples: np.ndarray, points: int, derivatives: boo
     return tuple(out)
 
 
-def _node_derivatives(th: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+def _node_derivatives(th: np.ndarray, spec: np.ndarray | None = None
+                      ) -> tuple[np.ndarray, np.ndarray]:
     n = th.shape[-2]
-    spec = np.fft.rfft(th, axis=-2)
+    spec = np.fft.rfft(th, axis=-2) if spec is None else spec
     w = 2j * np.pi * np.fft.rfftfreq(n, d=1.0 / n)
     d1 = w.copy()
     if n % 2 == 0:
@@ -152,6 +155,7 @@ def adaptive_integrals(
     rtol: float = RTOL,
     max_points: int = MAX_POINTS,
     checked: int | None = None,
+    rfft: np.ndarray | None = None,
 ) -> Integrals:
     """Period means of ``integrands`` on the interpolant of ``samples (B, N, d)``.
 
@@ -165,7 +169,7 @@ def adaptive_integrals(
     tail is at the rounding level (``NOISE * mean |g|``) counts as resolved: its truncation
     error is below what rounding lets anyone measure. Only the first
     ``checked`` columns (default all) take part in the test; the others are computed on the
-    grid those need.
+    grid those need. ``rfft``: ``np.fft.rfft(samples, axis=1)`` when already computed.
     """
     if not (isinstance(rtol, float | int) and rtol > 0):
         raise ValueError(f"rtol must be a number > 0, got {rtol!r}")
@@ -177,7 +181,8 @@ def adaptive_integrals(
     resolved = np.zeros(b, dtype=bool)
     p = n
     while todo.size:
-        g = integrands(*upsample_with_derivatives(th[todo], p), todo)
+        raw = None if rfft is None else (rfft if todo.size == b else rfft[todo])
+        g = integrands(*upsample_with_derivatives(th[todo], p, rfft=raw), todo)
         mean = g.mean(axis=-1)
         err = quadrature_error(g)
         size = np.abs(g).mean(axis=-1)
