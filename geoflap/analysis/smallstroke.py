@@ -182,7 +182,7 @@ class ClearanceSensitivity:
     """The collision-free small-stroke infimum against the clearance rule's parameter:
     ``joint_clearance (k,)``, ``infimum (k,)`` and ``at`` (one minimiser per value), and the
     logarithmic slope ``d log(inf) / d log(joint_clearance)`` at the middle value (central
-    differences on a log scale)."""
+    differences on a log scale; zero when the infimum is not on a joint's fold limit)."""
 
     joint_clearance: np.ndarray
     infimum: np.ndarray
@@ -193,15 +193,17 @@ class ClearanceSensitivity:
 def clearance_sensitivity(
     model: str | Model,
     params: LinkParams = PAPER,
-    factors: tuple[float, ...] = (0.5, 0.8, 1.0, 1.25, 2.0),
+    factors: tuple[float, ...] = (0.5, 0.9, 1.0, 1.1, 2.0),
     period: float = 1.0,
     cost: str = "torque",
     n: int = 201,
+    within: Polygon | None = None,
 ) -> ClearanceSensitivity:
-    """:func:`infimum` over the collision-free set for ``joint_clearance = factor * b``.
+    """:func:`infimum` over the collision-free set (``within`` a polygon, optionally) for
+    ``joint_clearance = factor * b``.
 
-    ``factors`` must be increasing, odd in number and geometric about their middle one, which
-    is where the slope is taken.
+    ``factors`` must be increasing and odd in number; the slope is taken between the
+    neighbours of the middle one.
     """
     f = np.asarray(factors, dtype=float)
     k = f.size
@@ -210,8 +212,8 @@ def clearance_sensitivity(
                          f"got {factors!r}")
     mid = k // 2
     jc = f * params.b
-    maps = [infimum(model, params, CollisionFree(model, params, float(j)), period, cost, n)
-            for j in jc]
+    maps = [infimum(model, params, CollisionFree(model, params, float(j)), period, cost, n,
+                    within) for j in jc]
     inf = np.array([mp.infimum for mp in maps])
     lo, hi = mid - 1, mid + 1
     slope = float(np.log(inf[hi] / inf[lo]) / np.log(jc[hi] / jc[lo]))
