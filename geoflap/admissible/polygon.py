@@ -361,6 +361,36 @@ class Polygon:
             out[near] = np.maximum(self._refined_max(flat[near], B[near]), 0.0)
         return out.reshape(shape)
 
+    def curve_rows(self, n: int, oversampling: int = 4) -> tuple[np.ndarray, np.ndarray]:
+        """The polygon at ``P = oversampling * n`` points of the interpolant, linear in the
+        nodes: ``A (P m, n, 2)`` and ``b (P m,)`` with ``sum_k A[r, k] . theta_k <= b[r]``.
+
+        Between those points the curve can exceed them by at most :meth:`curve_margin`, so
+        ``b - curve_margin`` makes the linear rows a proof of admissibility.
+        """
+        if isinstance(n, bool) or not isinstance(n, int) or n < 1:
+            raise ValueError(f"n must be a positive integer (nodes), got {n!r}")
+        if isinstance(oversampling, bool) or not isinstance(oversampling, int) \
+                or oversampling < 1:
+            raise ValueError(f"oversampling must be an integer >= 1, got {oversampling!r}")
+        L = continuous.interpolation_matrix(n, oversampling * n)  # (P, n)
+        A = L[:, None, :, None] * self.G[None, :, None, :]  # (P, m, n, 2)
+        b = np.broadcast_to(self.h, (L.shape[0], self.h.size))
+        return A.reshape(-1, n, 2), b.reshape(-1).copy()
+
+    @staticmethod
+    def curve_margin(samples: np.ndarray, points: int) -> np.ndarray:
+        """``B / (8 P^2)`` (rad), ``(...)``: how far any edge function of the interpolant of
+        ``samples (..., N, 2)`` can exceed its largest value on ``points`` uniform times
+        (:meth:`curve_violation` explains the bound)."""
+        th = np.asarray(samples, dtype=float)
+        n = th.shape[-2]
+        C = np.abs(np.fft.rfft(th, axis=-2)) / n
+        C[..., 1:(n + 1) // 2, :] *= 2.0
+        m = np.arange(C.shape[-2])
+        B = np.einsum("m,...m->...", (2 * np.pi * m) ** 2, np.hypot(C[..., 0], C[..., 1]))
+        return B / (8.0 * points * points)
+
     def _edge_values(self, th: np.ndarray) -> np.ndarray:
         """``G theta - h`` (..., P, m) elementwise."""
         return _lhs(self.G, th) - self.h

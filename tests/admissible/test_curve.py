@@ -105,3 +105,18 @@ def test_collision_free_curve_violation_matches_dense_sampling():
         e = evaluate("flapper4", s, polygon=region)
         assert bool(e.admissible) == (float(sig) >= 0)
         assert float(e.max_violation) == pytest.approx(max(-float(sig), 0.0), abs=1e-15)
+
+
+def test_curve_rows_and_margin_prove_admissibility():
+    """The linear rows at 4N points equal the edge functions there; tightened by the margin
+    they imply the whole curve is inside."""
+    poly = diamond()
+    for s in wiggly_strokes(10, 16, 7):
+        A, b = poly.curve_rows(16, 4)
+        lhs = np.einsum("rnk,nk->r", A, s) - b
+        fine = continuous.upsample(s, 64)
+        np.testing.assert_allclose(lhs.reshape(64, 4), fine @ poly.G.T - poly.h, atol=1e-12)
+        margin = float(poly.curve_margin(s, 64))
+        assert true_max(poly, s) <= max(lhs.max() + margin, 0.0) + 1e-12
+    with pytest.raises(ValueError, match="oversampling must be"):
+        poly.curve_rows(16, 0)
