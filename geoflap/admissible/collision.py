@@ -494,6 +494,10 @@ class CollisionFree:
     violation_unit = ("relative scale (the fraction by which the worst overlapping pair of "
                       "link ellipses, trimmed at the joints, must shrink about its centres)")
 
+    def __repr__(self) -> str:
+        jc = self.params.b if self.joint_clearance is None else self.joint_clearance
+        return f"CollisionFree({self.model.name!r}, joint_clearance={jc:g})"
+
     def clearance(self, theta, gradient: bool = False):
         """:func:`link_clearances` at ``theta (..., 2)``."""
         return link_clearances(self.model, self.params, theta,

@@ -23,6 +23,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from geoflap.admissible.region import Polygon
+from geoflap.geometry import continuous
 from geoflap.model.params import PAPER, LinkParams
 from geoflap.model.registry import Model
 from geoflap.relax.field import (
@@ -86,14 +87,16 @@ def _smooth(loop: np.ndarray, harmonics: int, n: int) -> np.ndarray:
 
 def _shrink_into(samples: np.ndarray, polygon: Polygon, centre: np.ndarray,
                  margin: float) -> tuple[np.ndarray, float]:
-    """The largest homothety ``centre + s (samples - centre)``, ``s <= 1``, keeping every
-    sample at least ``margin`` inside ``polygon``."""
+    """The largest homothety ``centre + s (samples - centre)``, ``s <= 1``, keeping the whole
+    interpolant at least ``margin`` inside ``polygon`` (its 8x samples and the proven gap
+    between them, :meth:`Polygon.curve_margin`)."""
     G, h = polygon.G, polygon.h
-    slack = h - margin - G @ centre
+    fine = continuous.upsample(samples, 8 * samples.shape[0])  # homothety commutes with it
+    slack = h - margin - float(Polygon.curve_margin(samples, fine.shape[0])) - G @ centre
     if np.any(slack <= 0):
         raise ValueError("the region's centroid is not inside the polygon; cannot shrink the "
                          "seed into it")
-    proj = (samples - centre) @ G.T  # (N, m)
+    proj = (fine - centre) @ G.T  # (8N, m)
     with np.errstate(divide="ignore"):
         limits = np.where(proj > 0, slack / np.where(proj > 0, proj, 1.0), np.inf)
     s = min(1.0, float(np.min(limits)))
