@@ -15,8 +15,9 @@ flapper with thin links, the hexagon ``|theta1|, |theta2|, |theta1 + theta2| <= 
 Curves
 ------
 A stroke's samples mean their trigonometric interpolant; :meth:`Polygon.curve_violation`
-is the largest violation over that whole curve (see its docstring for the bound that makes
-it exact to ``1e-9`` rad). Every region (:class:`Region`) names the unit of its violation.
+is the largest violation over that whole curve (see its docstring for the bound that decides
+which strokes need a closer look). Every region (:class:`Region`) names the unit of its
+violation.
 """
 
 from __future__ import annotations
@@ -332,8 +333,10 @@ class Polygon:
     def curve_violation(self, samples: np.ndarray, rfft: np.ndarray | None = None
                         ) -> np.ndarray:
         """Largest :meth:`violation` over the trigonometric interpolant of each stroke
-        ``samples (..., N, 2)`` -> ``(...)``, rad, within ``1e-12`` rad of the true maximum
-        (``rfft``: the samples' ``np.fft.rfft`` along the sample axis, if already computed).
+        ``samples (..., N, 2)`` -> ``(...)``, rad: never above the true maximum, and equal to
+        it to rounding once Newton has converged (tested to ``1e-9`` against dense sampling
+        and Brent's method). ``rfft``: the samples' ``np.fft.rfft`` along the sample axis, if
+        already computed.
 
         Each edge function ``f_i(t) = G_i theta(t) - h_i`` is a trigonometric polynomial with
         ``|f_i''| <= B = sum_m (2 pi m)^2 |C_m|`` (``C_m`` the interpolant's coefficients, period
