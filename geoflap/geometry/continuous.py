@@ -126,12 +126,12 @@ def interpolation_matrix(n: int, points: int) -> np.ndarray:
 def quadrature_error(integrand: np.ndarray) -> np.ndarray:
     """Estimated trapezoidal error of the mean of ``integrand`` (..., P) (module docstring)."""
     p = integrand.shape[-1]
-    G = np.abs(np.fft.rfft(integrand, axis=-1)) / p
+    G = np.fft.rfft(integrand, axis=-1)
     top = G.shape[-1] - 1
-    hi = G[..., max(1, (3 * p) // 8):].max(axis=-1)
-    mid = G[..., max(1, p // 8): max(2, p // 4 + 1)].max(axis=-1)
+    hi = np.abs(G[..., max(1, (3 * p) // 8):]).max(axis=-1) / p
     if top < 2:
         return hi
+    mid = np.abs(G[..., max(1, p // 8): max(2, p // 4 + 1)]).max(axis=-1) / p
     with np.errstate(divide="ignore", invalid="ignore"):
         ratio = np.where(mid > 0, np.minimum(1.0, hi / mid), 1.0)
     return 2.0 * hi * ratio  # 2: the +P and -P aliases
@@ -185,9 +185,13 @@ def adaptive_integrals(
         g = integrands(*upsample_with_derivatives(th[todo], p, rfft=raw), todo)
         mean = g.mean(axis=-1)
         err = quadrature_error(g)
-        size = np.abs(g).mean(axis=-1)
-        tol = np.maximum(rtol * np.maximum(np.abs(mean), SCALE_FLOOR * size), NOISE * size)
-        ok = np.all((err <= tol)[..., :checked], axis=-1)
+        good = err <= rtol * np.abs(mean)
+        again = np.nonzero(~np.all(good[..., :checked], axis=-1))[0]
+        if again.size:  # the floors need mean |g|: only for the strokes that fail without them
+            size = np.abs(g[again]).mean(axis=-1)
+            good[again] = err[again] <= np.maximum(
+                rtol * np.maximum(np.abs(mean[again]), SCALE_FLOOR * size), NOISE * size)
+        ok = np.all(good[..., :checked], axis=-1)
         if values is None:
             values, error = np.empty((b, g.shape[-2])), np.empty((b, g.shape[-2]))
         values[todo], error[todo], points[todo] = mean, err, p
