@@ -41,6 +41,7 @@ __all__ = [
     "OBJECTIVES",
     "PARAMETERS",
     "admissible_polygon",
+    "check_design",
     "check_parameter",
     "check_polygon",
     "collision_free_polygon",
@@ -101,6 +102,13 @@ def link_params(values: Mapping[str, float]):
     from geoflap.model.params import LinkParams
 
     return LinkParams(**{k: float(v) for k, v in values.items()})
+
+
+def check_design(values: Mapping[str, float]) -> None:
+    """``ValueError`` (the model layer's message) unless the model can take the design."""
+    from geoflap.model.params import LinkParams
+
+    LinkParams(**{k: float(v) for k, v in values.items()})
 
 
 # ---------------------------------------------------------------------------- admissible sets

@@ -233,7 +233,7 @@ def _build(spec: SweepSpec) -> SweepSpec:
     points = designs(spec.axes, spec.seed)
     for i, d in enumerate(points):
         try:
-            adapter.link_params({**spec.fixed, **d})
+            adapter.check_design({**spec.fixed, **d})
         except ValueError as exc:
             text = str(exc)
             culprit = next((n for n in (*d, *spec.fixed) if text.startswith(n)
