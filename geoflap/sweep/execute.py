@@ -178,19 +178,34 @@ def _run_local(units: list[dict], workers: int) -> Iterator[tuple[dict, dict | N
         return
     import multiprocessing
     from concurrent.futures import ProcessPoolExecutor, as_completed
+    from concurrent.futures.process import BrokenProcessPool
 
     method = "forkserver" if "forkserver" in multiprocessing.get_all_start_methods() else "spawn"
-    pool = ProcessPoolExecutor(max_workers=min(workers, len(units)),
-                               mp_context=multiprocessing.get_context(method))
-    try:
-        futures = {pool.submit(adapter.evaluate_unit, u): u for u in units}
-        for f in as_completed(futures):
-            try:
-                yield futures[f], f.result(), ""
-            except Exception as exc:  # noqa: BLE001 (a worker process died)
-                yield futures[f], None, f"{type(exc).__name__}: {exc}"
-    finally:
-        pool.shutdown(wait=True, cancel_futures=True)
+    # a worker process that dies breaks the whole pool: the units still pending then run
+    # again in a fresh pool (once), so that the crash costs the crashing unit, not the rest
+    pending = list(units)
+    for attempt in range(2):
+        pool = ProcessPoolExecutor(max_workers=min(workers, len(pending)),
+                                   mp_context=multiprocessing.get_context(method))
+        broken: list[tuple[dict, str]] = []
+        try:
+            futures = {pool.submit(adapter.evaluate_unit, u): u for u in pending}
+            for f in as_completed(futures):
+                try:
+                    yield futures[f], f.result(), ""
+                except BrokenProcessPool as exc:
+                    broken.append((futures[f], f"{type(exc).__name__}: {exc}"))
+                except Exception as exc:  # noqa: BLE001 (e.g. a result that cannot unpickle)
+                    yield futures[f], None, f"{type(exc).__name__}: {exc}"
+        finally:
+            pool.shutdown(wait=True, cancel_futures=True)
+        if not broken:
+            return
+        if attempt == 1:
+            for u, error in broken:
+                yield u, None, error
+            return
+        pending = [u for u, _ in broken]
 
 
 def _run_dask(units: list[dict], address: str) -> Iterator[tuple[dict, dict | None, str]]:

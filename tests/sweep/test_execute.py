@@ -195,6 +195,7 @@ def test_local_processes_and_dask_give_the_same_table(tmp_path, monkeypatch):
     assert len(list((tmp_path / "dask" / "units").glob("*.json"))) == 4
 
 
+@pytest.mark.slow
 def test_bad_scheduler_address_is_a_clear_error(tmp_path):
     pytest.importorskip("dask.distributed")
     spec = small_spec(objectives=["smallstroke"])
