@@ -282,7 +282,7 @@ def _bound(unit: Mapping[str, Any], model: str, params, settings) -> list[dict]:
 
     t0 = time.perf_counter()
     poly = admissible_polygon(model, params, settings["admissible"], settings["polygon"])
-    b = certified_bound(model, poly, grid=settings["bound_grid"], metric="energy",
+    b = certified_bound(model, poly, grid=settings["bound_grid"], metric="metric",
                         params=params, U=settings["speed"])
     return [{"objective": "bound", "value": _number(b.speed_objective),
              "status": "verified" if b.verified else "unverified",

@@ -103,11 +103,12 @@ def primary_objective(objectives: tuple[str, ...], admissible: str) -> str:
 
 
 def best_row(rows, objective: str, cost: str, admissible: str) -> dict[str, Any] | None:
-    """The finished row of least value of ``objective`` and ``cost`` (collision-free ones
-    only when ``admissible`` is ``collision-free`` and the row says)."""
+    """The finished row of least value of ``objective`` and ``cost``; for the optimised
+    objectives of a collision-free sweep, among the strokes that do not collide."""
+    strict = admissible == "collision-free" and objective in ("speed", "distance")
     ok = [r for r in rows if r["objective"] == objective and r["cost"] == cost
           and r["status"] != "failed" and r["value"] is not None and math.isfinite(r["value"])
-          and (admissible != "collision-free" or r.get("collision_free") is not False)]
+          and not (strict and r.get("collision_free") is False)]
     return min(ok, key=lambda r: r["value"], default=None)
 
 

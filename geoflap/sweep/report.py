@@ -130,6 +130,9 @@ def _pareto_figure(rows, parameters, pair, path: Path) -> list[dict]:
             ax.scatter([ross[0]["x"]["value"]], [ross[0]["y"]["value"]], marker="*", s=140,
                        c="C3", zorder=3, label="Ross")
         ax.legend(fontsize=8)
+        for values, scale in ((x, ax.set_xscale), (y, ax.set_yscale)):
+            if values.min() > 0 and values.max() > 10 * values.min():
+                scale("log")
     ax.set_xlabel(f"{_LABEL.get(ox, ox)} ({cx})")
     ax.set_ylabel(f"{_LABEL.get(oy, oy)} ({cy})")
     ax.set_title("Pareto front (both minimised)")
@@ -209,8 +212,9 @@ def write_report(folder: str | Path) -> Path:
     pair = _pareto_pair(pairs)
     front = _pareto_figure(rows, parameters, pair, folder / "pareto.png") if pair else []
 
+    strict = admissible == "collision-free" and primary in ("speed", "distance")
     ranked = sorted((r for r in _ok(rows, primary, cost)
-                     if admissible != "collision-free" or r["collision_free"] is not False),
+                     if not (strict and r["collision_free"] is False)),
                     key=lambda r: r["value"])
     best = ranked[0] if ranked else None
     ross_rows = [r for r in _ok(rows, primary, cost) if _is_ross(r, parameters)]
@@ -227,8 +231,7 @@ def write_report(folder: str | Path) -> Path:
              f"{', '.join(spec['costs'])}; admissible: {admissible} in the polygon "
              f"{spec['settings']['polygon']!r}; seed {spec['settings']['seed']}.", "",
              f"Ranking objective: **{primary}** ({cost}), {_LABEL.get(primary, primary)}; lower "
-             f"is better" + (" (collision-free strokes only)" if admissible == "collision-free"
-                             else "") + ".", ""]
+             f"is better" + (" (collision-free strokes only)" if strict else "") + ".", ""]
     lines.append("## Best flapper")
     if best is None:
         lines.append("No design finished the ranking objective.")
@@ -247,20 +250,31 @@ def write_report(folder: str | Path) -> Path:
         if best.get("stroke_file") and ross is not None and ross.get("stroke_file"):
             b, o = _stroke_summary(folder, best), _stroke_summary(folder, ross)
             eb, eo = _unit_extra(folder, best), _unit_extra(folder, ross)
-            dist = adapter.loop_distance(
-                adapter.load_stroke(folder / best["stroke_file"]).samples,
-                adapter.load_stroke(folder / ross["stroke_file"]).samples)
+            mine = adapter.load_stroke(folder / best["stroke_file"]).samples
+            theirs = adapter.load_stroke(folder / ross["stroke_file"]).samples
+            # the nearest image of Ross's loop under the flapper's symmetries (run backwards,
+            # reflected theta -> -theta), so that a mere mirror image does not count as a change
+            dist = min(adapter.loop_distance(mine, image) for image in
+                       (theirs, theirs[::-1], -theirs, -theirs[::-1]))
             lines += ["", "How the strokes differ (best / Ross):", "",
                       "| | best | Ross |", "|---|---|---|",
                       f"| period T | {b['T']:.4g} | {o['T']:.4g} |",
-                      f"| distance per stroke D | {eb.get('D', math.nan):.4g} | "
-                      f"{eo.get('D', math.nan):.4g} |",
+                      f"| distance per stroke abs(D) | {abs(eb.get('D', math.nan)):.4g} | "
+                      f"{abs(eo.get('D', math.nan)):.4g} |",
                       f"| effort W | {eb.get('W', math.nan):.4g} | {eo.get('W', math.nan):.4g} |",
                       f"| theta1 range (rad) | {b['ptp1']:.3f} | {o['ptp1']:.3f} |",
                       f"| theta2 range (rad) | {b['ptp2']:.3f} | {o['ptp2']:.3f} |",
                       f"| centre (rad) | ({b['c1']:.3f}, {b['c2']:.3f}) | "
                       f"({o['c1']:.3f}, {o['c2']:.3f}) |", "",
-                      f"RMS distance between the two loops (best time shift): {dist:.3f} rad."]
+                      f"RMS distance between the two loops (best time shift, nearest mirror "
+                      f"image or reversal of Ross's): {dist:.3f} rad."]
+            d_ratio = abs(eb.get("D", math.nan)) / abs(eo.get("D", math.nan))
+            w_ratio = eb.get("W", math.nan) / eo.get("W", math.nan)
+            lines += ["", f"At the same mean speed the best design swims {d_ratio:.3g} times as "
+                      f"far per stroke (so its stroke lasts {d_ratio:.3g} times as long) for "
+                      f"{w_ratio:.3g} times the effort per stroke; its loop spans "
+                      f"{b['ptp1'] / o['ptp1']:.3g} and {b['ptp2'] / o['ptp2']:.3g} times "
+                      f"Ross's ranges of theta1 and theta2."]
     lines += ["", "## Best design per objective", "",
               "| objective | cost | best value | design | Ross's value |", "|---|---|---|---|---|"]
     for obj, c in pairs:
