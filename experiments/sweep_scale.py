@@ -5,7 +5,9 @@
 1. **Cost model**: the wall time of one unit against the number of time nodes ``N`` and of
    multistart starts ``S`` (speed objective, torque cost, Ross's flapper, collision-free
    polygon), of the small-stroke unit against its grid, and of building the collision-free
-   polygon. Fitted as ``t_speed(N, S) = t_poly + S t_start(N)`` with ``t_start = k N^alpha``.
+   polygon. Each start's own time and SCP iterations are recorded, and the model is
+   ``t_speed(N, S) = t_poly + S I(N) t_it(N)`` with ``t_it = k N^alpha`` fitted and ``I(N)``
+   the mean iterations per start.
 2. **Efficiency** of 1 and 2 local workers (and 2 Dask workers in processes on loopback) on
    the same 8-design sweep: ``E_w = T_1 / (w T_w)``.
 3. **Many workers, simulated**: the measured unit times of the default sweep (if
@@ -43,23 +45,21 @@ def load(path: Path, fresh: bool, compute):
     return data
 
 
-def unit_time(spec_data: dict, repeats: int = 1) -> float:
+def unit_rows(spec_data: dict) -> tuple[float, list[dict]]:
     unit = plan(parse_spec(spec_data))[0]
-    best = math.inf
-    for _ in range(repeats):
-        t0 = time.perf_counter()
-        rows = evaluate_design.evaluate_unit(unit)["rows"]
-        best = min(best, time.perf_counter() - t0)
-        assert all(r["status"] != "failed" for r in rows), rows
-    return best
+    t0 = time.perf_counter()
+    rows = evaluate_design.evaluate_unit(unit)["rows"]
+    assert all(r["status"] != "failed" for r in rows), rows
+    return time.perf_counter() - t0, rows
 
 
 def cost_model() -> dict:
     base = {"parameters": {"b_over_a": [0.1]}, "admissible": "collision-free"}
-    unit_time(base | {"objectives": ["smallstroke"]})  # imports, caches
+    unit_rows(base | {"objectives": ["smallstroke"]})  # imports, caches
     out: dict = {"speed": [], "smallstroke": []}
     for grid in (101, 201):
-        t = unit_time(base | {"objectives": ["smallstroke"], "smallstroke": {"grid": grid}}, 2)
+        t = min(unit_rows(base | {"objectives": ["smallstroke"],
+                                  "smallstroke": {"grid": grid}})[0] for _ in range(2))
         out["smallstroke"].append({"grid": grid, "seconds": t})
         print(f"smallstroke grid {grid}: {t:.2f} s")
     from geoflap.admissible.region import diamond
@@ -70,23 +70,26 @@ def cost_model() -> dict:
         evaluate_design.collision_free_polygon("flapper4", PAPER, diamond())
     out["polygon_seconds"] = (time.perf_counter() - t0) / 3
     print(f"collision-free polygon: {out['polygon_seconds']:.2f} s")
+    # one unit of S = 6 starts per N: each start's own time and iterations (the scan's
+    # per-start records), so per-iteration cost and iteration counts are separated
     for nodes in (24, 32, 48, 64):
-        for starts in (1, 4):
-            t = unit_time(base | {"objectives": ["speed"],
-                                  "optimize": {"nodes": nodes, "starts": starts}})
-            out["speed"].append({"nodes": nodes, "starts": starts, "seconds": t})
-            print(f"speed N = {nodes:2d}, S = {starts}: {t:6.2f} s")
-    # t(N, S) = t_poly + S t_start(N): t_start from the difference of S = 4 and S = 1
-    per_start = {}
-    for nodes in (24, 32, 48, 64):
-        t1, t4 = (next(r["seconds"] for r in out["speed"]
-                       if r["nodes"] == nodes and r["starts"] == s) for s in (1, 4))
-        per_start[nodes] = max((t4 - t1) / 3, 1e-3)
-    n = np.array(sorted(per_start))
-    alpha, logk = np.polyfit(np.log(n), np.log([per_start[k] for k in n]), 1)
-    out["per_start"] = {str(k): v for k, v in per_start.items()}
-    out["fit"] = {"k": float(math.exp(logk)), "alpha": float(alpha)}
-    print(f"per start: t_start(N) = {math.exp(logk):.3g} N^{alpha:.2f} s")
+        t, rows = unit_rows(base | {"objectives": ["speed"],
+                                    "optimize": {"nodes": nodes, "starts": 6}})
+        secs, its = rows[0]["start_seconds"], rows[0]["start_iterations"]
+        out["speed"].append({"nodes": nodes, "starts": 6, "seconds": t,
+                             "start_seconds": secs, "start_iterations": its})
+        print(f"speed N = {nodes:2d}, S = 6: {t:6.2f} s; per start {np.mean(secs):.2f} s "
+              f"(min {np.min(secs):.2f}), {np.mean(its):.0f} iterations "
+              f"({1e3 * np.sum(secs) / np.sum(its):.1f} ms each)")
+    n = np.array([r["nodes"] for r in out["speed"]], dtype=float)
+    per_it = np.array([np.sum(r["start_seconds"]) / np.sum(r["start_iterations"])
+                       for r in out["speed"]])
+    iters = np.array([np.mean(r["start_iterations"]) for r in out["speed"]])
+    alpha, logk = np.polyfit(np.log(n), np.log(per_it), 1)
+    out["fit"] = {"k": float(math.exp(logk)), "alpha": float(alpha),
+                  "iterations": {str(int(a)): float(b) for a, b in zip(n, iters, strict=True)}}
+    print(f"per SCP iteration: {math.exp(logk):.3g} N^{alpha:.2f} s; mean iterations "
+          f"per start {dict(zip(n.astype(int).tolist(), np.round(iters).tolist(), strict=True))}")
     return out
 
 
@@ -152,11 +155,13 @@ def main() -> None:
     cm = load(args.out / "cost_model.json", args.fresh, cost_model)
     k, alpha = cm["fit"]["k"], cm["fit"]["alpha"]
     small = next(r["seconds"] for r in cm["smallstroke"] if r["grid"] == 201)
-    per_design = small + cm["polygon_seconds"] + 4 * k * 48**alpha
-    print(f"cost model: t_design = t_small(201) + t_poly + S k N^alpha = {small:.2f} + "
-          f"{cm['polygon_seconds']:.2f} + S {k:.3g} N^{alpha:.2f} s; default design (S = 4, "
-          f"N = 48): {per_design:.1f} s; 10,000 designs on 100 workers: "
-          f"{10_000 * per_design / 100 / 3600:.2f} h at full efficiency")
+    iters48 = cm["fit"]["iterations"]["48"]
+    per_design = small + cm["polygon_seconds"] + 4 * iters48 * k * 48**alpha
+    print(f"cost model: t_design = t_small(201) + t_poly + S I(N) k N^alpha = {small:.2f} + "
+          f"{cm['polygon_seconds']:.2f} + S I(N) {k:.3g} N^{alpha:.2f} s (I(48) = "
+          f"{iters48:.0f}); default design (S = 4, N = 48): {per_design:.1f} s; 10,000 "
+          f"designs on 100 workers: {10_000 * per_design / 100 / 3600:.2f} h at full "
+          f"efficiency")
     eff = load(args.out / "efficiency.json", args.fresh, lambda: efficiency(args.out))
     print(f"efficiency: {eff['efficiency']} (T: {eff['seconds']})")
     default = Path("results/sweep_default/results.csv")

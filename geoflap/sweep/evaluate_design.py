@@ -272,6 +272,8 @@ def _optimum(unit: Mapping[str, Any], model: str, params, settings) -> list[dict
              "W": _number(best.W), "D": _number(best.D), "E": _number(best.E),
              "period_T": float(best.stroke.period), "minima": len(result.minima),
              "failed_starts": len(result.failed),
+             "start_seconds": [r.result.seconds for r in result.results if r.result],
+             "start_iterations": [r.result.iterations for r in result.results if r.result],
              "collision_free": bool(collision_free(model, params, fine).all()),
              "polygon": poly.vertices.tolist(), "stroke": _stroke_record(best.stroke),
              "seconds": time.perf_counter() - t0}]
