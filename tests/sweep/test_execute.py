@@ -255,3 +255,16 @@ def test_units_are_written_atomically_one_file_each(tmp_path):
     assert not list(Path(tmp_path).rglob("*.tmp"))
     data = json.loads((tmp_path / "units" / "d00000-speed-energy.json").read_text())
     assert data["design"] == {"b_over_a": 0.1} and data["rows"][0]["stroke_file"]
+
+
+@pytest.mark.slow
+def test_certified_bound_lies_below_the_energy_speed_optimum(tmp_path):
+    # every stroke's E/D at speed U is at least U / Lambda^2: the sweep's bound row must lie
+    # below the optimised (continuous, re-evaluated) energy per distance of the same design
+    spec = parse_spec({"objectives": ["speed", "bound"], "costs": ["energy"],
+                       "parameters": {"b_over_a": [0.1]}, "optimize": SMALL_OPT,
+                       "bound": {"grid": 9}})
+    rows = {r["objective"]: r for r in run_sweep(spec, tmp_path, workers=1,
+                                                 progress=False).rows}
+    assert rows["bound"]["status"] == "verified"
+    assert 0 < rows["bound"]["value"] < rows["speed"]["value"]
