@@ -118,9 +118,15 @@ def _polygon(text: str):
     return parse_polygon(text)
 
 
-def check_polygon(text: str) -> None:
-    """``ValueError`` unless ``text`` names a polygon (geoflap's ``--polygon`` syntax)."""
-    _polygon(text)
+def check_polygon(text: str, admissible: str = "polygon") -> None:
+    """``ValueError`` unless ``text`` names a polygon (geoflap's ``--polygon`` syntax) that,
+    for ``admissible = "collision-free"``, holds the straight shape ``theta = 0`` (the
+    collision-free polygon is grown from it)."""
+    poly = _polygon(text)
+    if admissible == "collision-free" and not bool(poly.contains(np.zeros(2))):
+        raise ValueError("admissible = 'collision-free' grows its polygon from the straight "
+                         "shape theta = (0, 0), which lies outside this polygon; choose one "
+                         "that contains it")
 
 
 def collision_free_polygon(model: str, params, outer, rays: int = 72, check: int = 121,

@@ -171,7 +171,7 @@ def parse_spec(data: Mapping[str, Any]) -> SweepSpec:
     if not isinstance(polygon, str):
         raise ValueError(f"polygon must be a polygon text such as 'diamond', got {polygon!r}")
     try:
-        adapter.check_polygon(polygon)
+        adapter.check_polygon(polygon, admissible)
     except ValueError as exc:
         raise ValueError(f"polygon = {polygon!r}: {exc}") from None
     seed = _int(data.get("seed", 0), "seed", 0)

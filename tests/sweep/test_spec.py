@@ -69,6 +69,8 @@ def test_the_seed_redraws_the_sample():
     ({"parameters": {"c": [0.0]}, "objectives": ["speedy"]}, ["objectives", "speedy"]),
     ({"parameters": {"c": [0.0]}, "admissible": "free"}, ["admissible", "collision-free"]),
     ({"parameters": {"c": [0.0]}, "polygon": "circle"}, ["polygon", "circle"]),
+    ({"parameters": {"c": [0.0]}, "polygon": "box:0.5,0.5,2,2", "admissible": "collision-free"},
+     ["polygon", "theta = (0, 0)"]),
     ({"parameters": {"c": [0.0]}, "optimize": {"starts": 0}}, ["optimize.starts", ">= 1"]),
     ({"parameters": {"c": [0.0]}, "optimise": {}}, ["unknown key", "optimise"]),
     ({"parameters": {"c": [0.0]}, "strokes": "symmetric"}, ["symmetric"]),
