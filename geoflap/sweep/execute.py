@@ -281,9 +281,11 @@ def run_sweep(spec: SweepSpec, out: str | os.PathLike[str], workers: int | None 
 
     best: dict[str, Any] | None = None
 
+    by_key = {u["key"]: u for u in units}
+
     def show_best(keys) -> None:
         nonlocal best
-        rows = collect_rows(spec, [u for u in units if u["key"] in keys], done)
+        rows = collect_rows(spec, [by_key[k] for k in keys], done)
         b = best_row(rows + ([best] if best else []), primary, cost, spec.admissible)
         if b is not None and b is not best:
             best = b
