@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import click
 
-from geoflap.cli import analysis, coordinates, figures, model, optimize, relax
+from geoflap.cli import analysis, coordinates, figures, model, optimize, relax, sweep
 
 
 @click.group()
@@ -30,3 +30,4 @@ main.add_command(figures.animate_command)
 main.add_command(optimize.optimize)
 main.add_command(relax.relax)
 main.add_command(coordinates.coordinates)
+main.add_command(sweep.sweep)
