@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import click
 
-from geoflap.cli import analysis, figures, model, optimize, relax
+from geoflap.cli import analysis, explore, figures, model, optimize, relax
 
 
 @click.group()
@@ -29,3 +29,4 @@ main.add_command(figures.plot)
 main.add_command(figures.animate_command)
 main.add_command(optimize.optimize)
 main.add_command(relax.relax)
+main.add_command(explore.explore)
