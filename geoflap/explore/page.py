@@ -16,9 +16,11 @@ the server goes on serving.
 from __future__ import annotations
 
 import functools
+import html
 import io
 import logging
 import math
+import time
 from collections.abc import Callable
 from concurrent.futures import ThreadPoolExecutor
 from typing import Any
@@ -75,6 +77,10 @@ _CSS = """
 .gf-numbers td.unit { color: #6b7280; font-size: 12px; }
 .gf-numbers .ok { color: #166534; font-weight: 600; }
 .gf-numbers .bad { color: #b91c1c; font-weight: 600; }
+.gf-foot { color: #6b7280; font-size: 11px; margin-top: 6px; }
+.gf-status { color: #374151; font-size: 13px; }
+.gf-alert { background: #fef2f2; color: #991b1b; border: 1px solid #fecaca;
+            border-radius: 6px; padding: 8px 12px; font-size: 14px; }
 """
 
 
@@ -189,10 +195,9 @@ class Explorer:
         self.w_progress = pn.indicators.Progress(name="optimiser", value=0, max=200,
                                                  bar_color="success", visible=False,
                                                  sizing_mode="stretch_width")
-        self.snap_status = pn.pane.Markdown("", css_classes=["gf-snap-status"],
-                                            sizing_mode="stretch_width")
-        self.message = pn.pane.Alert("", alert_type="danger", visible=False,
-                                     css_classes=["gf-message"], sizing_mode="stretch_width")
+        self.snap_status = pn.pane.HTML("", sizing_mode="stretch_width", stylesheets=[_CSS])
+        self.message = pn.pane.HTML("", visible=False, stylesheets=[_CSS],
+                                    sizing_mode="stretch_width")
         self.numbers = pn.pane.HTML("", css_classes=["gf-numbers"], stylesheets=[_CSS],
                                     sizing_mode="stretch_width")
         self.w_strokes = pn.widgets.IntSlider(name="Strokes shown", start=1, end=6, value=2)
@@ -251,8 +256,12 @@ class Explorer:
         return run
 
     def _show_error(self, text: str) -> None:
-        self.message.object = text
+        self.message.object = (f"<div id='gf-message' class='gf-alert' role='alert'>"
+                               f"{html.escape(text)}</div>")
         self.message.visible = True
+
+    def _status(self, text: str) -> None:
+        self.snap_status.object = f"<div id='gf-snap' class='gf-status'>{html.escape(text)}</div>"
 
     def _clear_error(self) -> None:
         if self.message.visible:
@@ -509,12 +518,19 @@ class Explorer:
             self._quiet = False
         self._set_controls(pts, record)
         if note:
-            self.snap_status.object = f"Loaded{note}."
+            self._status(f"Loaded{note}.")
 
     def _refresh(self, record: str | None) -> None:
-        """Recompute the loop and the live numbers now; the motion views on the next tick."""
+        """Recompute the loop and the live numbers now (sent as one message); the history
+        row and the motion views follow on the next tick."""
+        with pn.io.hold():
+            self._refresh_now(record)
+
+    def _refresh_now(self, record: str | None) -> None:
         stroke = self.stroke()
+        wall, cpu = time.perf_counter(), time.thread_time()
         nums = adapters.live_numbers(self.setting, stroke)
+        self.compute_ms = (1e3 * (time.perf_counter() - wall), 1e3 * (time.thread_time() - cpu))
         self.nums = nums
         fine = stroke.resampled(adapters.LIVE_SAMPLES)
         smp = np.vstack([fine.samples, fine.samples[:1]])
@@ -527,8 +543,23 @@ class Explorer:
         self.arrow.x_end, self.arrow.y_end = float(smp[k + 2, 0]), float(smp[k + 2, 1])
         self.numbers.object = self._numbers_html(nums)
         self._clear_error()
+        controls = self.controls.copy()
+        self._later(lambda: self._after_edit(record, nums, controls))
+
+    def _later(self, work: Callable[[], None]) -> None:
+        """Run ``work`` on the next tick of the page's event loop (after the changes made
+        so far have been sent), or now outside a server."""
+        doc = pn.state.curdoc
+        if doc is not None and doc.session_context is not None:
+            doc.add_next_tick_callback(self._guard(work))
+        else:
+            work()
+
+    def _after_edit(self, record: str | None, nums: adapters.Numbers,
+                    controls: np.ndarray) -> None:
+        """What follows the numbers: the history row and the lab-frame motion."""
         if record is not None:
-            self._record(record, nums)
+            self._record(record, nums, controls)
         self._update_motion()
 
     def _numbers_html(self, n: adapters.Numbers) -> str:
@@ -558,13 +589,14 @@ class Explorer:
                 f"</td><td class='unit'></td></tr>"
                 f"<tr><td class='name'>loop</td><td class='num'>{orient}</td>"
                 f"<td class='unit'>T = {_fmt(n.period)}, {n.samples} samples</td></tr>"
-                f"</table>")
+                f"</table><div class='gf-foot'>computed in <span id='num-wall'>"
+                f"{self.compute_ms[0]:.1f}</span> ms (CPU <span id='num-cpu'>"
+                f"{self.compute_ms[1]:.1f}</span> ms)</div>")
 
-    def _record(self, source: str, nums: adapters.Numbers) -> None:
-        row = {"#": len(self.history) + 1, "source": source, "K": self.controls.shape[0],
-               **nums.as_row()}
-        self.history.append({"row": row, "controls": self.controls.copy(),
-                             "period": nums.period})
+    def _record(self, source: str, nums: adapters.Numbers, controls: np.ndarray) -> None:
+        number = self.history[-1]["row"]["#"] + 1 if self.history else 1
+        row = {"#": number, "source": source, "K": controls.shape[0], **nums.as_row()}
+        self.history.append({"row": row, "controls": controls, "period": nums.period})
         del self.history[:-MAX_HISTORY]
         frame = pd.DataFrame([h["row"] for h in reversed(self.history)])
         self.history_table.value = frame
@@ -633,7 +665,9 @@ class Explorer:
                             f"left. Press 'New ellipse' to start again")
         if not np.all(np.isfinite(pts)):
             raise PageError("a control point is not a finite number")
+        t0 = time.perf_counter()
         self._refresh("edit")
+        log.debug("edit handled in %.1f ms", 1e3 * (time.perf_counter() - t0))
 
     def _on_model(self, event: Any) -> None:
         self.model_spec = event.new
@@ -748,7 +782,7 @@ class Explorer:
         self.w_progress.max = req.max_iter
         self.w_progress.value = -1  # indeterminate until the first report
         self.w_progress.visible = True
-        self.snap_status.object = "Optimiser starting…"
+        self._status("Optimiser starting…")
         self._poller = pn.state.add_periodic_callback(self._guard(self._poll), period=250)
 
     def _stop_polling(self) -> None:
@@ -772,8 +806,8 @@ class Explorer:
             smp = np.vstack([rec["samples"], rec["samples"][:1]])
             self.preview_src.data = dict(x=smp[:, 0], y=smp[:, 1])
             self.w_progress.value = min(rec["iterations"], self.w_progress.max)
-            self.snap_status.object = (f"{rec['iterations']} iterations, objective "
-                                       f"{rec['value']:.6g}, {job.elapsed:.1f} s")
+            self._status(f"{rec['iterations']} iterations, objective {rec['value']:.6g}, "
+                         f"{job.elapsed:.1f} s")
             if rec["kind"] == "final":
                 self._stop_polling()
                 stroke = adapters.Stroke(rec["samples"], self._period())
@@ -781,18 +815,18 @@ class Explorer:
                 pts = np.array(stroke.samples) if k == stroke.n else \
                     adapters.controls_from_stroke(stroke, k)
                 self._set_controls(pts, f"snap: {rec['status'].lower()}")
-                self.snap_status.object = (
-                    f"**{rec['message']}** after {rec['iterations']} iterations "
+                self._status(
+                    f"{rec['message']} after {rec['iterations']} iterations "
                     f"({job.elapsed:.1f} s): {self.w_objective.value} objective "
                     f"{rec['value']:.6g} on the optimiser's {stroke.n} nodes; shown as {k} "
                     f"control points (D = {self.nums.D:.6g}).")
         if job.running and job.latest is None:
-            self.snap_status.object = f"Optimiser starting… {job.elapsed:.1f} s"
+            self._status(f"Optimiser starting… {job.elapsed:.1f} s")
 
     def _on_cancel(self, _: Any) -> None:
         if self.job is not None and self.job.running:
             self.job.cancel()
-            self.snap_status.object = f"Cancelled after {self.job.elapsed:.1f} s."
+            self._status(f"Cancelled after {self.job.elapsed:.1f} s.")
         self._stop_polling()
 
     def close(self) -> None:
