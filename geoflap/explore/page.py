@@ -158,41 +158,41 @@ class Explorer:
     def _build_widgets(self, controls: int) -> None:
         s = self.setting
         names = sorted(set(MODELS) | {self.model_spec})
-        self.w_model = pn.widgets.Select(name="Model", options=names, value=self.model_spec)
-        self.w_frame = pn.widgets.Select(name="Frame", options=list(s.model.frames),
+        self.w_model = pn.widgets.Select(label="Model", options=names, value=self.model_spec)
+        self.w_frame = pn.widgets.Select(label="Frame", options=list(s.model.frames),
                                          value=s.frame.name)
-        self.w_row = pn.widgets.Select(name="Curvature row", options=list(s.frame.rows),
+        self.w_row = pn.widgets.Select(label="Curvature row", options=list(s.frame.rows),
                                        value=self.row)
-        self.w_layer = pn.widgets.RadioButtonGroup(name="Map layer", options=list(LAYERS),
-                                                   value=LAYERS[0], button_type="light")
-        self.w_polygon = pn.widgets.Select(name="Admissible polygon", options=list(POLYGONS),
+        self.w_layer = pn.widgets.RadioButtonGroup(label="Map layer", options=list(LAYERS),
+                                                   value=LAYERS[0], color="light")
+        self.w_polygon = pn.widgets.Select(label="Admissible polygon", options=list(POLYGONS),
                                            value=s.polygon_text if s.polygon_text in POLYGONS
                                            else POLYGONS[0])
-        self.w_collisions = pn.widgets.Checkbox(name="shade link collisions", value=True)
+        self.w_collisions = pn.widgets.Checkbox(label="shade link collisions", value=True)
         (c1, c2), (r1, r2) = START_ELLIPSE.get(s.model.name, DEFAULT_ELLIPSE)
-        self.w_centre1 = pn.widgets.FloatInput(name="centre 1", value=c1, step=0.1, width=90)
-        self.w_centre2 = pn.widgets.FloatInput(name="centre 2", value=c2, step=0.1, width=90)
-        self.w_r1 = pn.widgets.FloatInput(name="radius 1", value=r1, step=0.1, width=90)
-        self.w_r2 = pn.widgets.FloatInput(name="radius 2", value=r2, step=0.1, width=90)
-        self.w_tilt = pn.widgets.FloatInput(name="tilt (rad)", value=0.0, step=0.1, width=90)
-        self.w_controls = pn.widgets.Select(name="Control points", options=list(CONTROL_COUNTS),
+        self.w_centre1 = pn.widgets.FloatInput(label="centre 1", value=c1, step=0.1, width=90)
+        self.w_centre2 = pn.widgets.FloatInput(label="centre 2", value=c2, step=0.1, width=90)
+        self.w_r1 = pn.widgets.FloatInput(label="radius 1", value=r1, step=0.1, width=90)
+        self.w_r2 = pn.widgets.FloatInput(label="radius 2", value=r2, step=0.1, width=90)
+        self.w_tilt = pn.widgets.FloatInput(label="tilt (rad)", value=0.0, step=0.1, width=90)
+        self.w_controls = pn.widgets.Select(label="Control points", options=list(CONTROL_COUNTS),
                                             value=controls if controls in CONTROL_COUNTS
                                             else 16, width=90)
-        self.w_period = pn.widgets.FloatInput(name="Period T", value=1.0, step=0.1, start=1e-3,
+        self.w_period = pn.widgets.FloatInput(label="Period T", value=1.0, step=0.1, start=1e-3,
                                               width=90)
-        self.w_ellipse = pn.widgets.Button(name="New ellipse", button_type="primary")
-        self.w_reverse = pn.widgets.Button(name="Reverse", button_type="default")
-        self.w_smooth = pn.widgets.IntSlider(name="Keep harmonics", start=1, end=8, value=8)
-        self.w_smooth_apply = pn.widgets.Button(name="Smooth", button_type="default")
+        self.w_ellipse = pn.widgets.Button(label="New ellipse", color="primary")
+        self.w_reverse = pn.widgets.Button(label="Reverse", color="default")
+        self.w_smooth = pn.widgets.IntSlider(label="Keep harmonics", start=1, end=8, value=8)
+        self.w_smooth_apply = pn.widgets.Button(label="Smooth", color="default")
         self.w_upload = pn.widgets.FileInput(accept=".csv,.json", multiple=False,
-                                             name="stroke file")
-        self.w_objective = pn.widgets.Select(name="Objective", options=list(adapters.OBJECTIVES),
+                                             label="stroke file")
+        self.w_objective = pn.widgets.Select(label="Objective", options=list(adapters.OBJECTIVES),
                                              value="speed", width=110)
-        self.w_cost = pn.widgets.Select(name="Cost", options=list(adapters.COSTS),
+        self.w_cost = pn.widgets.Select(label="Cost", options=list(adapters.COSTS),
                                         value="torque", width=110)
-        self.w_snap = pn.widgets.Button(name="Snap to optimum", button_type="success")
-        self.w_cancel = pn.widgets.Button(name="Cancel", button_type="warning", disabled=True)
-        self.w_progress = pn.indicators.Progress(name="optimiser", value=0, max=200,
+        self.w_snap = pn.widgets.Button(label="Snap to optimum", color="success")
+        self.w_cancel = pn.widgets.Button(label="Cancel", color="warning", disabled=True)
+        self.w_progress = pn.indicators.Progress(label="optimiser", value=0, max=200,
                                                  bar_color="success", visible=False,
                                                  sizing_mode="stretch_width")
         self.snap_status = pn.pane.HTML("", sizing_mode="stretch_width", stylesheets=[_CSS])
@@ -200,24 +200,22 @@ class Explorer:
                                     sizing_mode="stretch_width")
         self.numbers = pn.pane.HTML("", css_classes=["gf-numbers"], stylesheets=[_CSS],
                                     sizing_mode="stretch_width")
-        self.w_strokes = pn.widgets.IntSlider(name="Strokes shown", start=1, end=6, value=2)
-        self.player = pn.widgets.Player(name="time", start=0, end=2 * STEPS, value=0,
+        self.w_strokes = pn.widgets.IntSlider(label="Strokes shown", start=1, end=6, value=2)
+        self.player = pn.widgets.Player(label="time", start=0, end=2 * STEPS, value=0,
                                         interval=70, loop_policy="loop",
                                         show_loop_controls=False, width=380)
         self.history_table = pn.widgets.Tabulator(
             pd.DataFrame(), height=220, sizing_mode="stretch_width", show_index=False,
             disabled=True, selectable=1, layout="fit_data_table")
-        self.w_restore = pn.widgets.Button(name="Restore selected", button_type="default")
+        self.w_restore = pn.widgets.Button(label="Restore selected", color="default")
         self.w_csv = pn.widgets.FileDownload(callback=self._history_csv, filename="history.csv",
-                                             label="History as CSV", button_type="default")
+                                             label="History as CSV")
         self.w_zip = pn.widgets.FileDownload(callback=self._history_zip,
                                              filename="strokes.zip",
-                                             label="History strokes (.zip)",
-                                             button_type="default")
+                                             label="History strokes (.zip)")
         self.w_current = pn.widgets.FileDownload(callback=self._current_csv,
                                                  filename="stroke.csv",
-                                                 label="Current stroke (.csv)",
-                                                 button_type="default")
+                                                 label="Current stroke (.csv)")
 
         self.w_model.param.watch(self._guard(self._on_model), "value")
         self.w_frame.param.watch(self._guard(self._on_frame), "value")
@@ -307,8 +305,8 @@ class Explorer:
         self.loop_src = ColumnDataSource(dict(x=[], y=[]))
         p.line("x", "y", source=self.loop_src, color="#111827", line_width=2.5)
         self.preview_src = ColumnDataSource(dict(x=[], y=[]))
-        p.line("x", "y", source=self.preview_src, color="#15803d", line_width=2,
-               line_dash="dashed", legend_label="optimiser (running)")
+        p.line("x", "y", source=self.preview_src, color="#15803d", line_width=2.5,
+               line_dash="dashed")
         self.ticks_src = ColumnDataSource(dict(x=[], y=[]))
         p.scatter("x", "y", source=self.ticks_src, size=4, color="#111827", marker="circle")
         self.ctrl_src = ColumnDataSource(dict(x=[], y=[]), name="control-points")
@@ -443,8 +441,16 @@ class Explorer:
             width=300, styles={"background": "#f8fafc", "border-radius": "8px"},
             margin=(0, 10))
         numbers = pn.Column(pn.pane.Markdown("### Live numbers"), self.numbers,
-                            width=330, styles={"background": "#ffffff"})
-        top = pn.Row(pn.pane.Bokeh(self.map_fig), numbers)
+                            width=360, styles={"background": "#ffffff", "border":
+                                               "1px solid #e5e7eb", "border-radius": "8px"},
+                            margin=(10, 10))
+        legend = pn.pane.HTML(
+            "<div class='gf-foot' style='max-width:560px'>Drag the orange control points; "
+            "the loop is their periodic (trigonometric) interpolant, dots every T/24, the "
+            "red arrow its direction from the square start. Grey: outside the admissible "
+            "polygon; dark: links collide. The blue dot is the time cursor of the swimmer."
+            "</div>", stylesheets=[_CSS], margin=(0, 10))
+        top = pn.Row(pn.Column(pn.pane.Bokeh(self.map_fig), legend), numbers)
         motion = pn.Column(
             pn.Row(pn.pane.Markdown("### The swimmer", margin=(0, 10)), self.player,
                    self.w_strokes),
@@ -599,6 +605,10 @@ class Explorer:
         self.history.append({"row": row, "controls": controls, "period": nums.period})
         del self.history[:-MAX_HISTORY]
         frame = pd.DataFrame([h["row"] for h in reversed(self.history)])
+        # shown to 6 significant digits; the CSV export keeps every digit
+        for col in frame.columns:
+            if frame[col].dtype.kind == "f":
+                frame[col] = [float(f"{v:.6g}") for v in frame[col]]
         self.history_table.value = frame
 
     # ------------------------------------------------------------------ motion views

@@ -85,6 +85,11 @@ class SnapJob:
         return self.final is None and not self.cancelled
 
     @property
+    def alive(self) -> bool:
+        """True while the child process runs."""
+        return self._process.is_alive()
+
+    @property
     def elapsed(self) -> float:
         return time.monotonic() - self.started
 
