@@ -5,10 +5,12 @@ One :class:`Explorer` per page (browser tab or notebook cell). Its state is the 
 (model, frame, parameters, polygon) and the control points of the stroke; every view is
 derived from them through :mod:`geoflap.explore.adapters`.
 
-Order of work after an edit: the live numbers and the loop are recomputed and sent at once
-(one :func:`geoflap.dynamics.evaluate`, plus a holonomy in SE(2) frames); the lab-frame
-motion, tip paths and displacement follow on the next tick of the event loop, so they never
-delay the numbers. The optimiser runs in a child process (:mod:`geoflap.explore.snap`).
+Order of work after an edit: the live numbers and the loop are recomputed and sent at once,
+as one message (:func:`geoflap.explore.adapters.live_numbers`); the history row follows on
+the next tick of the event loop, and the lab-frame motion, tip paths and displacement are
+computed in a worker thread and shown when ready (a result overtaken by a newer edit is
+dropped), so they never delay the numbers. The optimiser runs in a child process
+(:mod:`geoflap.explore.snap`).
 Every callback is guarded: an error becomes a message in the page, never a traceback, and
 the server goes on serving.
 """
@@ -324,8 +326,8 @@ class Explorer:
                            line_width=3)
         p.add_layout(self.arrow)
         self.cursor_src = ColumnDataSource(dict(x=[0.0], y=[0.0]))
-        p.scatter("x", "y", source=self.cursor_src, size=14, marker="circle",
-                  fill_color="#2563eb", line_color="white", line_width=2)
+        p.scatter("x", "y", source=self.cursor_src, size=17, marker="circle",
+                  fill_color=None, line_color="#2563eb", line_width=3)
         p.legend.location = "top_right"
         p.legend.background_fill_alpha = 0.7
         p.legend.label_text_font_size = "10px"
@@ -343,6 +345,9 @@ class Explorer:
                   fill_color="#9ecae1", line_color="#08306b", line_width=1)
         self.point_src = ColumnDataSource(dict(x=[], y=[]))
         q.scatter("x", "y", source=self.point_src, size=7, color="#cb181d")
+        # the corners of everything the body sweeps, invisible: they set the axis ranges
+        self.bounds_src = ColumnDataSource(dict(x=[], y=[]))
+        q.scatter("x", "y", source=self.bounds_src, alpha=0.0, size=1)
         self.swim_fig = q
 
         r = figure(width=420, height=320, title="Forward displacement (Fig. 6b)",
@@ -448,7 +453,7 @@ class Explorer:
             "<div class='gf-foot' style='max-width:560px'>Drag the orange control points; "
             "the loop is their periodic (trigonometric) interpolant, dots every T/24, the "
             "red arrow its direction from the square start. Grey: outside the admissible "
-            "polygon; dark: links collide. The blue dot is the time cursor of the swimmer."
+            "polygon; dark: links collide. The blue ring is the time cursor of the swimmer."
             "</div>", stylesheets=[_CSS], margin=(0, 10))
         top = pn.Row(pn.Column(pn.pane.Bokeh(self.map_fig), legend), numbers)
         motion = pn.Column(
@@ -544,7 +549,7 @@ class Explorer:
         tick = stroke.evaluate(np.arange(TICKS) * (stroke.period / TICKS))
         self.ticks_src.data = dict(x=tick[:, 0], y=tick[:, 1])
         self.start_src.data = dict(x=[smp[0, 0]], y=[smp[0, 1]])
-        k = max(2, fine.n // 24)
+        k = fine.n // 4  # the arrow a quarter of the way round: clear of the start
         self.arrow.x_start, self.arrow.y_start = float(smp[k, 0]), float(smp[k, 1])
         self.arrow.x_end, self.arrow.y_end = float(smp[k + 2, 0]), float(smp[k + 2, 1])
         self.numbers.object = self._numbers_html(nums)
@@ -578,7 +583,7 @@ class Explorer:
         rows += [("W", _fmt(n.W), "torque effort ∫|τ|² dt", "num-W"),
                  ("E", _fmt(n.E), "energy ∫θ̇ᵀMθ̇ dt", "num-E"),
                  ("δ", _fmt(n.delta), "inefficiency W/|D|", "num-delta"),
-                 ("speed obj.", _fmt(n.speed), "W₁/D⁴ (U = 1)", "num-speed"),
+                 ("speed", _fmt(n.speed), "objective U³W₁/D⁴, U = 1", "num-speed"),
                  ("area", _fmt(n.area, 4), "signed (rad²)", "num-area")]
         orient = "counter-clockwise" if n.area > 0 else "clockwise"
         adm = ("<span class='ok'>admissible</span>" if n.admissible else
@@ -640,6 +645,9 @@ class Explorer:
             return  # a newer edit came in: its own update follows
         self.swim_data = sw
         self.trace_src.data = dict(x=sw.trace[:, 0], y=sw.trace[:, 1])
+        lo = sw.links[..., :2].min(axis=(0, 1)) - 1.1 * sw.a
+        hi = sw.links[..., :2].max(axis=(0, 1)) + 1.1 * sw.a
+        self.bounds_src.data = dict(x=[lo[0], hi[0]], y=[lo[1], hi[1]])
         self.disp_src.data = dict(x=sw.trace_times / sw.times[STEPS], y=sw.forward)
         self.tip1_src.data = dict(x=sw.tips[:, 0, 0], y=sw.tips[:, 0, 1])
         self.tip2_src.data = dict(x=sw.tips[:, 1, 0], y=sw.tips[:, 1, 1])

@@ -1,4 +1,4 @@
-"""Serve the explorer: one :class:`geoflap.explore.app.Explorer` per page, on a local port."""
+"""Serve the explorer: one :class:`geoflap.explore.page.Explorer` per page, on a local port."""
 
 from __future__ import annotations
 
