@@ -141,12 +141,15 @@ class Explorer:
         fwd_frame, fwd_row = m.forward_frame()
         return fwd_frame.rows[fwd_row] if fr.name == fwd_frame.name else fr.rows[0]
 
-    def _layer(self, kind: str) -> np.ndarray:
-        s = self.setting
-        key = (kind, s.model.name, s.frame.name, self.row, s.polygon_text)
+    def _layer(self, kind: str, s: adapters.Setting | None = None,
+               row: str | None = None) -> np.ndarray:
+        """A map layer (cached): ``curvature`` (of ``row``), ``small``, ``inside``, ``free``."""
+        s = self.setting if s is None else s
+        row = self.row if row is None else row
+        key = self._layer_key(kind, s, row)
         if key not in self._layers:
             if kind == "curvature":
-                value = adapters.curvature_layer(s, self.row, MAP_N)
+                value = adapters.curvature_layer(s, row, MAP_N)
             elif kind == "small":
                 value = adapters.small_stroke_layer(s, MAP_N)
             elif kind == "inside":
@@ -155,6 +158,12 @@ class Explorer:
                 value = adapters.collision_layer(s, MAP_N)
             self._layers[key] = value
         return self._layers[key]
+
+    @staticmethod
+    def _layer_key(kind: str, s: adapters.Setting, row: str) -> tuple:
+        # the polygon matters to the grid's extent; the row only to the curvature
+        return (kind, s.model.name, s.frame.name if kind == "curvature" else "",
+                row if kind == "curvature" else "", s.polygon_text)
 
     # ------------------------------------------------------------------ widgets
     def _build_widgets(self, controls: int) -> None:
@@ -387,6 +396,36 @@ class Explorer:
         return "small" if w is not None and w.value == LAYERS[1] else "curvature"
 
     def _update_map(self) -> None:
+        """Show the map of the current setting; layers not cached yet are computed in the
+        worker thread first (the page stays live), then shown if still wanted."""
+        s, row, kind = self.setting, self.row, self._layer_kind()
+        kinds = ("small" if kind == "small" else "curvature", "inside", "free")
+        doc = pn.state.curdoc
+        if doc is None or doc.session_context is None or all(
+                self._layer_key(k, s, row) in self._layers for k in kinds):
+            self._show_map()
+            return
+        self.map_fig.title.text = "computing the map…"
+
+        def work() -> None:
+            try:
+                for k in kinds:
+                    self._layer(k, s, row)
+            except Exception as exc:  # noqa: BLE001 (shown in the page)
+                log.exception("map layer failed")
+                message = f"the map could not be computed: {type(exc).__name__}: {exc}"
+                doc.add_next_tick_callback(lambda: self._show_error(message))
+                return
+
+            def show() -> None:
+                if self.setting is s and (self.row, self._layer_kind()) == (row, kind):
+                    self._show_map()
+
+            doc.add_next_tick_callback(self._guard(show))
+
+        self._pool.submit(work)
+
+    def _show_map(self) -> None:
         s = self.setting
         lo, hi = adapters.map_box(s)
         box = dict(x=[lo[0]], y=[lo[1]], dw=[hi[0] - lo[0]], dh=[hi[1] - lo[1]])
@@ -847,6 +886,11 @@ class Explorer:
             self._status(f"Cancelled after {self.job.elapsed:.1f} s.")
         self._stop_polling()
 
+    def prefetch(self) -> None:
+        """Compute the other map layer in the worker thread, so switching to it is quick."""
+        s, row = self.setting, self.row
+        self._pool.submit(lambda: self._layer("small", s, row))
+
     def close(self) -> None:
         """Stop the optimiser, if one runs (the page was closed)."""
         if self.job is not None and self.job.running:
@@ -894,4 +938,5 @@ def app(model: str = "flapper4", frame: str | None = None, params: LinkParams = 
     doc = pn.state.curdoc
     if doc is not None and doc.session_context is not None:
         doc.on_session_destroyed(lambda _ctx: ex.close())
+        ex.prefetch()
     return ex.layout

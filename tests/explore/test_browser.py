@@ -177,6 +177,19 @@ def _save_latency(model: str, latencies: list[float], compute: list[list[float]]
           f"{out['load_average']:.1f}")
 
 
+def test_switching_the_map_layer_keeps_the_page_live(flapper_page):
+    page, *_ = flapper_page
+    title = """() => Bokeh.documents[0].get_model_by_name('shape-space').title.text"""
+    page.get_by_role("button", name="small-stroke δ₀").click()
+    page.wait_for_function(f"() => ({title})().includes('small-stroke')", timeout=120_000)
+    _drag(page, 5, 20, 20)  # the numbers still follow the edits
+    stroke = _page_stroke(page)
+    _same_to_display(_shown(page, "D"), float(evaluate(
+        "flapper4", stroke.resampled(256).samples).D))
+    page.get_by_role("button", name="curvature F").click()
+    page.wait_for_function(f"() => ({title})().includes('curvature')", timeout=120_000)
+
+
 def test_screenshot_of_the_main_view(flapper_page):
     page, *_ = flapper_page
     time.sleep(1.5)  # let the swimmer views follow the last edit
