@@ -217,7 +217,7 @@ class Explorer:
                                         show_loop_controls=False, width=380)
         self.history_table = pn.widgets.Tabulator(
             pd.DataFrame(), height=220, sizing_mode="stretch_width", show_index=False,
-            disabled=True, selectable=1, layout="fit_data_table")
+            disabled=True, selectable=1, layout="fit_data_fill")
         self.w_restore = pn.widgets.Button(label="Restore selected", color="default")
         self.w_csv = pn.widgets.FileDownload(callback=self._history_csv, filename="history.csv",
                                              label="History as CSV")
@@ -649,10 +649,11 @@ class Explorer:
         self.history.append({"row": row, "controls": controls, "period": nums.period})
         del self.history[:-MAX_HISTORY]
         frame = pd.DataFrame([h["row"] for h in reversed(self.history)])
-        # shown to 6 significant digits; the CSV export keeps every digit
-        for col in frame.columns:
-            if frame[col].dtype.kind == "f":
-                frame[col] = [float(f"{v:.6g}") for v in frame[col]]
+        # shown to 6 significant digits (as text); the CSV export keeps every digit
+        numeric = [c for c in frame.columns if frame[c].dtype.kind == "f"]
+        for col in numeric:
+            frame[col] = [_fmt(float(v)) for v in frame[col]]
+        self.history_table.text_align = {c: "right" for c in numeric}
         self.history_table.value = frame
 
     # ------------------------------------------------------------------ motion views
@@ -867,16 +868,21 @@ class Explorer:
                          f"{job.elapsed:.1f} s")
             if rec["kind"] == "final":
                 self._stop_polling()
+                # the optimiser's nodes become the control points: the page then shows
+                # exactly its stroke (fewer points would alias the optimum's sharp turns)
                 stroke = adapters.Stroke(rec["samples"], self._period())
-                k = int(self.w_controls.value)
-                pts = np.array(stroke.samples) if k == stroke.n else \
-                    adapters.controls_from_stroke(stroke, k)
-                self._set_controls(pts, f"snap: {rec['status'].lower()}")
+                self._quiet = True
+                try:
+                    self.w_controls.value = stroke.n
+                finally:
+                    self._quiet = False
+                self._set_controls(np.array(stroke.samples), f"snap: {rec['status'].lower()}")
                 self._status(
                     f"{rec['message']} after {rec['iterations']} iterations "
                     f"({job.elapsed:.1f} s): {self.w_objective.value} objective "
-                    f"{rec['value']:.6g} on the optimiser's {stroke.n} nodes; shown as {k} "
-                    f"control points (D = {self.nums.D:.6g}).")
+                    f"{rec['value']:.6g} on the optimiser's {stroke.n} nodes, which are now "
+                    f"the control points; on their interpolant (the numbers shown) speed "
+                    f"{self.nums.speed:.6g}, D {self.nums.D:.6g}.")
         if job.running and job.latest is None:
             self._status(f"Optimiser starting… {job.elapsed:.1f} s")
 

@@ -9,6 +9,7 @@ save a screenshot and the measured edit-to-numbers latency under ``results/test-
 from __future__ import annotations
 
 import json
+import re
 import time
 
 import numpy as np
@@ -192,7 +193,13 @@ def test_switching_the_map_layer_keeps_the_page_live(flapper_page):
 
 def test_screenshot_of_the_main_view(flapper_page):
     page, *_ = flapper_page
-    time.sleep(1.5)  # let the swimmer views follow the last edit
+    before = page.locator("#num-D").inner_text()
+    page.get_by_role("button", name="New ellipse").click()
+    for _ in range(300):  # the new ellipse's numbers
+        if page.locator("#num-D").inner_text() != before:
+            break
+        time.sleep(0.1)
+    time.sleep(2.0)  # let the swimmer views follow
     ARTEFACTS.mkdir(parents=True, exist_ok=True)
     path = ARTEFACTS / "explorer-main.png"
     page.screenshot(path=str(path), full_page=True)
@@ -257,8 +264,17 @@ def test_snap_to_optimum_and_cancel(flapper_page):
     text = status.inner_text()
     assert "converged" in text or "iteration limit" in text or "degenerate" in text
     stroke = _page_stroke(page)
+    assert stroke.n == 48  # the optimiser's nodes are the control points now
     e = evaluate("flapper4", stroke.resampled(256).samples)
     _same_to_display(_shown(page, "D"), float(e.D))
+    # the page's speed objective is the interpolant's, U^3 W_1 / D^4 at U = 1, T = 1
+    _same_to_display(_shown(page, "speed"), float(e.W) / float(e.D) ** 4)
+    # the optimiser reports its value on its 48 nodes: close to the interpolant's, not equal
+    # (the optimum turns sharply at the diamond's corner, between nodes)
+    reported = float(re.search(r"objective ([0-9.e+-]+) on the optimiser", text).group(1))
+    assert reported == pytest.approx(_shown(page, "speed"), rel=0.05)
+    time.sleep(2.0)
+    page.screenshot(path=str(ARTEFACTS / "explorer-optimum.png"), full_page=True)
 
 
 def test_chain3_drag_matches_the_evaluator(ctx):
