@@ -217,7 +217,8 @@ class Explorer:
                                         show_loop_controls=False, width=380)
         self.history_table = pn.widgets.Tabulator(
             pd.DataFrame(), height=220, sizing_mode="stretch_width", show_index=False,
-            disabled=True, selectable=1, layout="fit_data_fill")
+            disabled=True, selectable=1, layout="fit_data_fill",
+            widths={"source": 190, "#": 50, "K": 50})
         self.w_restore = pn.widgets.Button(label="Restore selected", color="default")
         self.w_csv = pn.widgets.FileDownload(callback=self._history_csv, filename="history.csv",
                                              label="History as CSV")
