@@ -829,9 +829,11 @@ class Explorer:
             return
         stroke = adapters.stroke_from_controls(self.controls, self._period(), n=SNAP_NODES) \
             if self.controls.shape[0] <= SNAP_NODES else self.stroke().resampled(SNAP_NODES)
-        if not self.nums.admissible:
-            raise PageError("the optimiser starts from an admissible stroke: move the loop "
-                            "inside the polygon first")
+        outside = float(np.max(self.setting.polygon.violation(stroke.samples)))
+        if outside > 1e-12:  # what the optimiser requires of its start: its nodes inside
+            raise PageError(f"the optimiser starts from an admissible stroke, but its "
+                            f"{SNAP_NODES} nodes leave the polygon by up to {outside:.3g} rad: "
+                            f"move the loop inside first")
         req = SnapRequest(model=self.model_spec, params=self.params,
                           polygon=self.setting.polygon_text, objective=self.w_objective.value,
                           cost=self.w_cost.value, samples=np.array(stroke.samples))

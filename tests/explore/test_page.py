@@ -131,3 +131,26 @@ def test_bad_setting_is_refused():
         Explorer("flapper4", frame="nope")
     with pytest.raises(ValueError, match="unknown model"):
         Explorer("nope")
+
+
+def test_app_is_a_servable_panel_object():
+    """What a notebook cell shows: the layout renders to a Bokeh document with the views."""
+    from bokeh.document import Document
+
+    from geoflap.explore import app
+
+    layout = app(model="chain3")
+    doc = Document()
+    root = layout.get_root(doc)
+    doc.add_root(root)
+    for name in ("shape-space", "control-points", "swimmer", "displacement", "tips"):
+        assert doc.get_model_by_name(name) is not None, name
+
+
+def test_snap_refuses_a_start_outside_the_polygon():
+    ex = Explorer("flapper4")
+    ex.w_centre1.value, ex.w_centre2.value = 2.0, 2.0
+    ex.w_ellipse.clicks += 1
+    ex.w_snap.clicks += 1
+    assert ex.job is None and ex.message.visible
+    assert "leave the polygon" in ex.message.object
