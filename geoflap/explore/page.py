@@ -176,9 +176,9 @@ class Explorer:
                                        value=self.row)
         self.w_layer = pn.widgets.RadioButtonGroup(label="Map layer", options=list(LAYERS),
                                                    value=LAYERS[0], color="light")
-        self.w_polygon = pn.widgets.Select(label="Admissible polygon", options=list(POLYGONS),
-                                           value=s.polygon_text if s.polygon_text in POLYGONS
-                                           else POLYGONS[0])
+        polygons = list(POLYGONS) + ([s.polygon_text] if s.polygon_text not in POLYGONS else [])
+        self.w_polygon = pn.widgets.Select(label="Admissible polygon", options=polygons,
+                                           value=s.polygon_text)
         self.w_collisions = pn.widgets.Checkbox(label="shade link collisions", value=True)
         (c1, c2), (r1, r2) = START_ELLIPSE.get(s.model.name, DEFAULT_ELLIPSE)
         self.w_centre1 = pn.widgets.FloatInput(label="centre 1", value=c1, step=0.1, width=90)
