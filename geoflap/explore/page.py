@@ -30,19 +30,8 @@ from typing import Any
 import numpy as np
 import pandas as pd
 import panel as pn
-from bokeh.models import (
-    Arrow,
-    ColorBar,
-    ColumnDataSource,
-    HoverTool,
-    LinearColorMapper,
-    PointDrawTool,
-    Span,
-    VeeHead,
-)
-from bokeh.plotting import figure
 
-from geoflap.explore import adapters
+from geoflap.explore import adapters, views
 from geoflap.explore.snap import SnapJob, SnapRequest
 from geoflap.model.params import PAPER, LinkParams
 from geoflap.model.registry import MODELS
@@ -69,41 +58,6 @@ MAX_HISTORY = 500
 #: symmetric flapper D = 0), inside the diamond and free of collisions.
 START_ELLIPSE = {"flapper4": ((0.8, 0.8), (0.7, 0.7))}
 DEFAULT_ELLIPSE = ((0.0, 0.0), (1.0, 1.0))
-
-_CSS = """
-:host { --gf-accent: #1f4e79; }
-.gf-numbers table { border-collapse: collapse; width: 100%; font-size: 14px; }
-.gf-numbers td { padding: 3px 6px; border-bottom: 1px solid #e5e7eb; }
-.gf-numbers td.name { color: #374151; white-space: nowrap; }
-.gf-numbers td.num { text-align: right; font-family: ui-monospace, monospace; }
-.gf-numbers td.unit { color: #6b7280; font-size: 12px; }
-.gf-numbers .ok { color: #166534; font-weight: 600; }
-.gf-numbers .bad { color: #b91c1c; font-weight: 600; }
-.gf-foot { color: #6b7280; font-size: 11px; margin-top: 6px; }
-.gf-status { color: #374151; font-size: 13px; }
-.gf-alert { background: #fef2f2; color: #991b1b; border: 1px solid #fecaca;
-            border-radius: 6px; padding: 8px 12px; font-size: 14px; }
-"""
-
-
-def _palette(name: str, n: int = 256) -> list[str]:
-    from matplotlib import colormaps
-    from matplotlib.colors import to_hex
-
-    cmap = colormaps[name]
-    return [to_hex(cmap(x)) for x in np.linspace(0.0, 1.0, n)]
-
-
-def _fmt(x: float, digits: int = 6) -> str:
-    """A number as the page shows it (``digits`` significant digits)."""
-    if x is None:
-        return "–"
-    if isinstance(x, float) and math.isinf(x):
-        return "∞" if x > 0 else "−∞"
-    if isinstance(x, float) and math.isnan(x):
-        return "–"
-    return f"{x:.{digits}g}"
-
 
 class PageError(Exception):
     """A problem to show in the page (its text is the message)."""
@@ -206,10 +160,10 @@ class Explorer:
         self.w_progress = pn.indicators.Progress(label="optimiser", value=0, max=200,
                                                  bar_color="success", visible=False,
                                                  sizing_mode="stretch_width")
-        self.snap_status = pn.pane.HTML("", sizing_mode="stretch_width", stylesheets=[_CSS])
-        self.message = pn.pane.HTML("", visible=False, stylesheets=[_CSS],
+        self.snap_status = pn.pane.HTML("", sizing_mode="stretch_width", stylesheets=[views.CSS])
+        self.message = pn.pane.HTML("", visible=False, stylesheets=[views.CSS],
                                     sizing_mode="stretch_width")
-        self.numbers = pn.pane.HTML("", css_classes=["gf-numbers"], stylesheets=[_CSS],
+        self.numbers = pn.pane.HTML("", css_classes=["gf-numbers"], stylesheets=[views.CSS],
                                     sizing_mode="stretch_width")
         self.w_strokes = pn.widgets.IntSlider(label="Strokes shown", start=1, end=6, value=2)
         self.player = pn.widgets.Player(label="time", start=0, end=2 * STEPS, value=0,
@@ -280,110 +234,8 @@ class Explorer:
 
     # ------------------------------------------------------------------ figures
     def _build_figures(self) -> None:
-        s = self.setting
-        lo, hi = adapters.map_box(s)
-        n1, n2 = adapters.shape_names(s)
-        tools = "pan,wheel_zoom,box_zoom,reset,save"
-        p = figure(width=560, height=520, x_range=(lo[0], hi[0]), y_range=(lo[1], hi[1]),
-                   tools=tools, match_aspect=True, title=self._map_title(),
-                   x_axis_label=f"{n1} (rad)", y_axis_label=f"{n2} (rad)",
-                   toolbar_location="above", name="shape-space")
-        self.map_mapper = LinearColorMapper(palette=_palette("RdBu_r"), low=-1, high=1,
-                                            nan_color=(0, 0, 0, 0))
-        self.map_src = ColumnDataSource(dict(image=[np.zeros((2, 2))], x=[lo[0]], y=[lo[1]],
-                                             dw=[hi[0] - lo[0]], dh=[hi[1] - lo[1]]))
-        img = p.image(image="image", x="x", y="y", dw="dw", dh="dh", source=self.map_src,
-                      color_mapper=self.map_mapper)
-        p.add_tools(HoverTool(renderers=[img], tooltips=[("θ", "($x{0.000}, $y{0.000})"),
-                                                         ("value", "@image{0.0000}")]))
-        self.colorbar = ColorBar(color_mapper=self.map_mapper, width=12, title="F")
-        p.add_layout(self.colorbar, "right")
-        grey = LinearColorMapper(palette=["#4b5563"], low=0, high=1, nan_color=(0, 0, 0, 0))
-        self.outside_src = ColumnDataSource(dict(image=[np.zeros((2, 2))], x=[lo[0]],
-                                                 y=[lo[1]], dw=[hi[0] - lo[0]],
-                                                 dh=[hi[1] - lo[1]]))
-        p.image(image="image", x="x", y="y", dw="dw", dh="dh", source=self.outside_src,
-                color_mapper=grey, global_alpha=0.45)
-        hatch = LinearColorMapper(palette=["#111827"], low=0, high=1, nan_color=(0, 0, 0, 0))
-        self.collide_src = ColumnDataSource(dict(image=[np.zeros((2, 2))], x=[lo[0]],
-                                                 y=[lo[1]], dw=[hi[0] - lo[0]],
-                                                 dh=[hi[1] - lo[1]]))
-        self.collide_img = p.image(image="image", x="x", y="y", dw="dw", dh="dh",
-                                   source=self.collide_src, color_mapper=hatch,
-                                   global_alpha=0.35)
-        self.polygon_src = ColumnDataSource(dict(x=[], y=[]))
-        p.line("x", "y", source=self.polygon_src, color="black", line_width=1.5,
-               legend_label="admissible polygon")
-        self.loop_src = ColumnDataSource(dict(x=[], y=[]))
-        p.line("x", "y", source=self.loop_src, color="#111827", line_width=2.5)
-        self.preview_src = ColumnDataSource(dict(x=[], y=[]))
-        p.line("x", "y", source=self.preview_src, color="#15803d", line_width=2.5,
-               line_dash="dashed")
-        self.ticks_src = ColumnDataSource(dict(x=[], y=[]))
-        p.scatter("x", "y", source=self.ticks_src, size=4, color="#111827", marker="circle")
-        self.ctrl_src = ColumnDataSource(dict(x=[], y=[]), name="control-points")
-        ctrl = p.scatter("x", "y", source=self.ctrl_src, size=12, fill_color="#f59e0b",
-                         line_color="#78350f", line_width=1.5, legend_label="control points")
-        draw = PointDrawTool(renderers=[ctrl], add=False, drag=True)
-        p.add_tools(draw)
-        p.toolbar.active_tap = draw
-        p.toolbar.active_drag = draw
-        self.start_src = ColumnDataSource(dict(x=[], y=[]))
-        p.scatter("x", "y", source=self.start_src, size=10, marker="square",
-                  fill_color="#dc2626", line_color="white")
-        self.arrow = Arrow(end=VeeHead(size=14, fill_color="#dc2626", line_color="#dc2626"),
-                           x_start=0, y_start=0, x_end=0, y_end=0, line_color="#dc2626",
-                           line_width=3)
-        p.add_layout(self.arrow)
-        self.cursor_src = ColumnDataSource(dict(x=[0.0], y=[0.0]))
-        p.scatter("x", "y", source=self.cursor_src, size=17, marker="circle",
-                  fill_color=None, line_color="#2563eb", line_width=3)
-        p.legend.location = "top_right"
-        p.legend.background_fill_alpha = 0.7
-        p.legend.label_text_font_size = "10px"
-        self.map_fig = p
-        self.ctrl_src.on_change("data", self._guard(self._on_drag))
-
-        # the swimmer (lab frame)
-        q = figure(width=420, height=320, match_aspect=True, title="Swimmer (lab frame)",
-                   tools="pan,wheel_zoom,reset,save", toolbar_location="above",
-                   x_axis_label="x / a", y_axis_label="y / a", name="swimmer")
-        self.trace_src = ColumnDataSource(dict(x=[], y=[]))
-        q.line("x", "y", source=self.trace_src, color="#9ca3af", line_width=1.5)
-        self.body_src = ColumnDataSource(dict(x=[], y=[], w=[], h=[], angle=[]))
-        q.ellipse("x", "y", width="w", height="h", angle="angle", source=self.body_src,
-                  fill_color="#9ecae1", line_color="#08306b", line_width=1)
-        self.point_src = ColumnDataSource(dict(x=[], y=[]))
-        q.scatter("x", "y", source=self.point_src, size=7, color="#cb181d")
-        # the corners of everything the body sweeps, invisible: they set the axis ranges
-        self.bounds_src = ColumnDataSource(dict(x=[], y=[]))
-        q.scatter("x", "y", source=self.bounds_src, alpha=0.0, size=1)
-        self.swim_fig = q
-
-        r = figure(width=420, height=320, title="Forward displacement (Fig. 6b)",
-                   tools="pan,wheel_zoom,reset,save", toolbar_location="above",
-                   x_axis_label="t / T", y_axis_label="displacement / a", name="displacement")
-        self.disp_src = ColumnDataSource(dict(x=[], y=[]))
-        r.line("x", "y", source=self.disp_src, color="#1f4e79", line_width=2)
-        self.time_span = Span(location=0, dimension="height", line_color="#2563eb",
-                              line_width=2)
-        r.add_layout(self.time_span)
-        self.disp_fig = r
-
-        u = figure(width=420, height=320, match_aspect=True, title="Tip paths (Fig. 6a)",
-                   tools="pan,wheel_zoom,reset,save", toolbar_location="above",
-                   x_axis_label="x / a (body frame)", y_axis_label="y / a", name="tips")
-        self.tip1_src = ColumnDataSource(dict(x=[], y=[]))
-        self.tip2_src = ColumnDataSource(dict(x=[], y=[]))
-        u.line("x", "y", source=self.tip1_src, color="#7c3aed", line_width=2,
-               legend_label="first link")
-        u.line("x", "y", source=self.tip2_src, color="#059669", line_width=2,
-               legend_label="last link")
-        self.tipdot_src = ColumnDataSource(dict(x=[], y=[]))
-        u.scatter("x", "y", source=self.tipdot_src, size=10, color="#2563eb")
-        u.legend.label_text_font_size = "10px"
-        u.legend.background_fill_alpha = 0.7
-        self.tips_fig = u
+        self.v = views.build_figures(self.setting, self._map_title())
+        self.v.ctrl_src.on_change("data", self._guard(self._on_drag))
         self._update_map()
 
     def _map_title(self) -> str:
@@ -406,7 +258,7 @@ class Explorer:
                 self._layer_key(k, s, row) in self._layers for k in kinds):
             self._show_map()
             return
-        self.map_fig.title.text = "computing the map…"
+        self.v.map_fig.title.text = "computing the map…"
 
         def work() -> None:
             try:
@@ -436,29 +288,29 @@ class Explorer:
             vals = np.where(inside, self._layer("small"), np.nan)
             finite = vals[np.isfinite(vals)]
             low, high = (np.percentile(finite, [1, 90]) if finite.size else (0.0, 1.0))
-            self.map_mapper.palette = _palette("viridis_r")
-            self.map_mapper.low, self.map_mapper.high = float(low), float(high)
-            self.colorbar.title = "log10 δ₀"
+            self.v.map_mapper.palette = views.palette("viridis_r")
+            self.v.map_mapper.low, self.v.map_mapper.high = float(low), float(high)
+            self.v.colorbar.title = "log10 δ₀"
         else:
             vals = self._layer("curvature")
             inner = np.abs(vals[inside & np.isfinite(vals)])
             vmax = float(np.percentile(inner, 99)) if inner.size else 1.0
             vmax = vmax if vmax > 0 else 1.0
-            self.map_mapper.palette = _palette("RdBu_r")
-            self.map_mapper.low, self.map_mapper.high = -vmax, vmax
-            self.colorbar.title = f"F ({self.row})"
-        self.map_src.data = dict(image=[vals], **box)
-        self.outside_src.data = dict(image=[np.where(inside, np.nan, 1.0)], **box)
+            self.v.map_mapper.palette = views.palette("RdBu_r")
+            self.v.map_mapper.low, self.v.map_mapper.high = -vmax, vmax
+            self.v.colorbar.title = f"F ({self.row})"
+        self.v.map_src.data = dict(image=[vals], **box)
+        self.v.outside_src.data = dict(image=[np.where(inside, np.nan, 1.0)], **box)
         collide = ~self._layer("free")
-        self.collide_src.data = dict(image=[np.where(collide, 1.0, np.nan)], **box)
-        self.collide_img.visible = bool(self.w_collisions.value) if hasattr(
+        self.v.collide_src.data = dict(image=[np.where(collide, 1.0, np.nan)], **box)
+        self.v.collide_img.visible = bool(self.w_collisions.value) if hasattr(
             self, "w_collisions") else True
         outline = adapters.polygon_outline(s)
-        self.polygon_src.data = dict(x=outline[:, 0], y=outline[:, 1])
-        self.map_fig.title.text = self._map_title()
+        self.v.polygon_src.data = dict(x=outline[:, 0], y=outline[:, 1])
+        self.v.map_fig.title.text = self._map_title()
         n1, n2 = adapters.shape_names(s)
-        self.map_fig.xaxis.axis_label = f"{n1} (rad)"
-        self.map_fig.yaxis.axis_label = f"{n2} (rad)"
+        self.v.map_fig.xaxis.axis_label = f"{n1} (rad)"
+        self.v.map_fig.yaxis.axis_label = f"{n2} (rad)"
 
     # ------------------------------------------------------------------ layout
     def _build_layout(self) -> pn.viewable.Viewable:
@@ -494,13 +346,13 @@ class Explorer:
             "the loop is their periodic (trigonometric) interpolant, dots every T/24, the "
             "red arrow its direction from the square start. Grey: outside the admissible "
             "polygon; dark: links collide. The blue ring is the time cursor of the swimmer."
-            "</div>", stylesheets=[_CSS], margin=(0, 10))
-        top = pn.Row(pn.Column(pn.pane.Bokeh(self.map_fig), legend), numbers)
+            "</div>", stylesheets=[views.CSS], margin=(0, 10))
+        top = pn.Row(pn.Column(pn.pane.Bokeh(self.v.map_fig), legend), numbers)
         motion = pn.Column(
             pn.Row(pn.pane.Markdown("### The swimmer", margin=(0, 10)), self.player,
                    self.w_strokes),
-            pn.Row(pn.pane.Bokeh(self.swim_fig), pn.pane.Bokeh(self.disp_fig),
-                   pn.pane.Bokeh(self.tips_fig)))
+            pn.Row(pn.pane.Bokeh(self.v.swim_fig), pn.pane.Bokeh(self.v.disp_fig),
+                   pn.pane.Bokeh(self.v.tips_fig)))
         history = pn.Column(
             pn.pane.Markdown("### History"),
             pn.Row(self.w_restore, self.w_csv, self.w_zip, self.w_current),
@@ -512,7 +364,7 @@ class Explorer:
     # ------------------------------------------------------------------ the stroke
     @property
     def controls(self) -> np.ndarray:
-        d = self.ctrl_src.data
+        d = self.v.ctrl_src.data
         return np.column_stack([np.asarray(d["x"], float), np.asarray(d["y"], float)])
 
     def stroke(self) -> adapters.Stroke:
@@ -529,7 +381,7 @@ class Explorer:
         pts = np.asarray(pts, dtype=float)
         self._quiet = True
         try:
-            self.ctrl_src.data = dict(x=pts[:, 0].tolist(), y=pts[:, 1].tolist())
+            self.v.ctrl_src.data = dict(x=pts[:, 0].tolist(), y=pts[:, 1].tolist())
         finally:
             self._quiet = False
         self._refresh(record)
@@ -585,14 +437,14 @@ class Explorer:
         self.nums = nums
         fine = stroke.resampled(adapters.LIVE_SAMPLES)
         smp = np.vstack([fine.samples, fine.samples[:1]])
-        self.loop_src.data = dict(x=smp[:, 0], y=smp[:, 1])
+        self.v.loop_src.data = dict(x=smp[:, 0], y=smp[:, 1])
         tick = stroke.evaluate(np.arange(TICKS) * (stroke.period / TICKS))
-        self.ticks_src.data = dict(x=tick[:, 0], y=tick[:, 1])
-        self.start_src.data = dict(x=[smp[0, 0]], y=[smp[0, 1]])
+        self.v.ticks_src.data = dict(x=tick[:, 0], y=tick[:, 1])
+        self.v.start_src.data = dict(x=[smp[0, 0]], y=[smp[0, 1]])
         k = fine.n // 4  # the arrow a quarter of the way round: clear of the start
-        self.arrow.x_start, self.arrow.y_start = float(smp[k, 0]), float(smp[k, 1])
-        self.arrow.x_end, self.arrow.y_end = float(smp[k + 2, 0]), float(smp[k + 2, 1])
-        self.numbers.object = self._numbers_html(nums)
+        self.v.arrow.x_start, self.v.arrow.y_start = float(smp[k, 0]), float(smp[k, 1])
+        self.v.arrow.x_end, self.v.arrow.y_end = float(smp[k + 2, 0]), float(smp[k + 2, 1])
+        self.numbers.object = views.numbers_html(self.setting, nums, self.compute_ms)
         self._clear_error()
         controls = self.controls.copy()
         self._later(lambda: self._after_edit(record, nums, controls))
@@ -613,37 +465,6 @@ class Explorer:
             self._record(record, nums, controls)
         self._update_motion()
 
-    def _numbers_html(self, n: adapters.Numbers) -> str:
-        s = self.setting
-        rows = [("D", _fmt(n.D), "net displacement per stroke", "num-D")]
-        if n.net is not None:
-            rows += [(f"x ({s.frame.name})", _fmt(n.net[0]), "net motion", "num-x"),
-                     (f"y ({s.frame.name})", _fmt(n.net[1]), "net motion", "num-y"),
-                     ("β", _fmt(n.net[2]), "net rotation (rad)", "num-beta")]
-        rows += [("W", _fmt(n.W), "torque effort ∫|τ|² dt", "num-W"),
-                 ("E", _fmt(n.E), "energy ∫θ̇ᵀMθ̇ dt", "num-E"),
-                 ("δ", _fmt(n.delta), "inefficiency W/|D|", "num-delta"),
-                 ("speed", _fmt(n.speed), "objective U³W₁/D⁴, U = 1", "num-speed"),
-                 ("area", _fmt(n.area, 4), "signed (rad²)", "num-area")]
-        orient = "counter-clockwise" if n.area > 0 else "clockwise"
-        adm = ("<span class='ok'>admissible</span>" if n.admissible else
-               f"<span class='bad'>outside by {_fmt(n.violation, 3)} rad</span>")
-        free = ("<span class='ok'>no link collision</span>" if n.collision_free else
-                "<span class='bad'>links collide</span>")
-        body = "".join(
-            f"<tr><td class='name'>{a}</td><td class='num' id='{i}'>{b}</td>"
-            f"<td class='unit'>{c}</td></tr>" for a, b, c, i in rows)
-        return (f"<table>{body}"
-                f"<tr><td class='name'>polygon</td><td class='num' id='num-admissible'>{adm}"
-                f"</td><td class='unit'>margin {_fmt(n.margin, 3)} rad</td></tr>"
-                f"<tr><td class='name'>links</td><td class='num' id='num-collision'>{free}"
-                f"</td><td class='unit'></td></tr>"
-                f"<tr><td class='name'>loop</td><td class='num'>{orient}</td>"
-                f"<td class='unit'>T = {_fmt(n.period)}, {n.samples} samples</td></tr>"
-                f"</table><div class='gf-foot'>computed in <span id='num-wall'>"
-                f"{self.compute_ms[0]:.1f}</span> ms (CPU <span id='num-cpu'>"
-                f"{self.compute_ms[1]:.1f}</span> ms)</div>")
-
     def _record(self, source: str, nums: adapters.Numbers, controls: np.ndarray) -> None:
         number = self.history[-1]["row"]["#"] + 1 if self.history else 1
         row = {"#": number, "source": source, "K": controls.shape[0], **nums.as_row()}
@@ -653,7 +474,7 @@ class Explorer:
         # shown to 6 significant digits (as text); the CSV export keeps every digit
         numeric = [c for c in frame.columns if frame[c].dtype.kind == "f"]
         for col in numeric:
-            frame[col] = [_fmt(float(v)) for v in frame[col]]
+            frame[col] = [views.fmt(float(v)) for v in frame[col]]
         self.history_table.text_align = {c: "right" for c in numeric}
         self.history_table.value = frame
 
@@ -685,13 +506,13 @@ class Explorer:
         if gen != self._generation:
             return  # a newer edit came in: its own update follows
         self.swim_data = sw
-        self.trace_src.data = dict(x=sw.trace[:, 0], y=sw.trace[:, 1])
+        self.v.trace_src.data = dict(x=sw.trace[:, 0], y=sw.trace[:, 1])
         lo = sw.links[..., :2].min(axis=(0, 1)) - 1.1 * sw.a
         hi = sw.links[..., :2].max(axis=(0, 1)) + 1.1 * sw.a
-        self.bounds_src.data = dict(x=[lo[0], hi[0]], y=[lo[1], hi[1]])
-        self.disp_src.data = dict(x=sw.trace_times / sw.times[STEPS], y=sw.forward)
-        self.tip1_src.data = dict(x=sw.tips[:, 0, 0], y=sw.tips[:, 0, 1])
-        self.tip2_src.data = dict(x=sw.tips[:, 1, 0], y=sw.tips[:, 1, 1])
+        self.v.bounds_src.data = dict(x=[lo[0], hi[0]], y=[lo[1], hi[1]])
+        self.v.disp_src.data = dict(x=sw.trace_times / sw.times[STEPS], y=sw.forward)
+        self.v.tip1_src.data = dict(x=sw.tips[:, 0, 0], y=sw.tips[:, 0, 1])
+        self.v.tip2_src.data = dict(x=sw.tips[:, 1, 0], y=sw.tips[:, 1, 1])
         self.player.end = sw.times.shape[0] - 1
         if self.player.value > self.player.end:
             self.player.value = 0
@@ -704,15 +525,15 @@ class Explorer:
         k = min(int(self.player.value), sw.times.shape[0] - 1)
         links = sw.links[k]
         nl = links.shape[0]
-        self.body_src.data = dict(x=links[:, 0], y=links[:, 1], w=[2 * sw.a] * nl,
+        self.v.body_src.data = dict(x=links[:, 0], y=links[:, 1], w=[2 * sw.a] * nl,
                                   h=[2 * sw.b] * nl, angle=links[:, 2])
-        self.point_src.data = dict(x=[sw.point[k, 0]], y=[sw.point[k, 1]])
-        self.cursor_src.data = dict(x=[sw.shapes[k, 0]], y=[sw.shapes[k, 1]])
+        self.v.point_src.data = dict(x=[sw.point[k, 0]], y=[sw.point[k, 1]])
+        self.v.cursor_src.data = dict(x=[sw.shapes[k, 0]], y=[sw.shapes[k, 1]])
         T = sw.times[STEPS]
-        self.time_span.location = float(sw.times[k] / T)
+        self.v.time_span.location = float(sw.times[k] / T)
         u = np.mod(sw.times[k], T) / T
         j = int(round(u * sw.tip_times.shape[0])) % sw.tip_times.shape[0]
-        self.tipdot_src.data = dict(x=sw.tips[j, :, 0], y=sw.tips[j, :, 1])
+        self.v.tipdot_src.data = dict(x=sw.tips[j, :, 0], y=sw.tips[j, :, 1])
 
     # ------------------------------------------------------------------ callbacks
     def _on_drag(self, attr: str, old: Any, new: Any) -> None:
@@ -853,7 +674,7 @@ class Explorer:
         self.w_snap.disabled = False
         self.w_cancel.disabled = True
         self.w_progress.visible = False
-        self.preview_src.data = dict(x=[], y=[])
+        self.v.preview_src.data = dict(x=[], y=[])
 
     def _poll(self) -> None:
         job = self.job
@@ -865,7 +686,7 @@ class Explorer:
                 self._stop_polling()
                 raise PageError(f"The optimiser failed: {rec['message']}")
             smp = np.vstack([rec["samples"], rec["samples"][:1]])
-            self.preview_src.data = dict(x=smp[:, 0], y=smp[:, 1])
+            self.v.preview_src.data = dict(x=smp[:, 0], y=smp[:, 1])
             self.w_progress.value = min(rec["iterations"], self.w_progress.max)
             self._status(f"{rec['iterations']} iterations, objective {rec['value']:.6g}, "
                          f"{job.elapsed:.1f} s")

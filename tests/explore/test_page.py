@@ -42,10 +42,10 @@ def test_start_numbers_are_the_evaluators(ex):
 
 
 def test_moving_a_control_point_like_the_draw_tool(ex):
-    d = dict(ex.ctrl_src.data)
+    d = dict(ex.v.ctrl_src.data)
     x = list(d["x"])
     x[3] += 0.2
-    ex.ctrl_src.data = dict(x=x, y=list(d["y"]))  # what PointDrawTool sends
+    ex.v.ctrl_src.data = dict(x=x, y=list(d["y"]))  # what PointDrawTool sends
     assert ex.controls[3, 0] == pytest.approx(x[3])
     assert _shown(ex, "D") == float(f"{_page_D(ex):.6g}")
     assert ex.history[-1]["row"]["source"] == "edit"
@@ -120,10 +120,10 @@ def test_switching_model_and_layer():
     assert _shown(ex, "D") == pytest.approx(float(evaluate(
         "chain3", ex.stroke().resampled(256).samples).D), rel=1e-5)
     ex.w_layer.value = ex.w_layer.options[1]
-    assert "small-stroke" in ex.map_fig.title.text
+    assert "small-stroke" in ex.v.map_fig.title.text
     ex.w_row.value = "beta"
     ex.w_layer.value = ex.w_layer.options[0]
-    assert "(beta)" in ex.map_fig.title.text
+    assert "(beta)" in ex.v.map_fig.title.text
 
 
 def test_bad_setting_is_refused():
