@@ -172,7 +172,9 @@ class Explorer:
         self.history_table = pn.widgets.Tabulator(
             pd.DataFrame(), height=220, sizing_mode="stretch_width", show_index=False,
             disabled=True, selectable=1, layout="fit_data_fill",
-            widths={"source": 190, "#": 50, "K": 50})
+            widths={"source": 190, "#": 50, "K": 50, "period": 90, "violation": 110,
+                    "admissible": 125, "collision_free": 140,
+                    **{c: 100 for c in ("D", "W", "E", "delta", "speed", "x", "y", "beta")}})
         self.w_restore = pn.widgets.Button(label="Restore selected", color="default")
         self.w_csv = pn.widgets.FileDownload(callback=self._history_csv, filename="history.csv",
                                              label="History as CSV")
