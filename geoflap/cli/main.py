@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import click
 
-from geoflap.cli import analysis, coordinates, figures, model, optimize, relax, sweep
+from geoflap.cli import analysis, coordinates, explore, figures, model, optimize, relax, sweep
 
 
 @click.group()
@@ -31,3 +31,4 @@ main.add_command(optimize.optimize)
 main.add_command(relax.relax)
 main.add_command(coordinates.coordinates)
 main.add_command(sweep.sweep)
+main.add_command(explore.explore)
