@@ -7,15 +7,16 @@ The tests in ``test_reference.py`` compare geoflap against it.
 
 Model
 -----
-``N`` identical rigid ellipses, semi-axes ``a`` (along the link) and ``b``; link ``i`` has
-orientation ``phi_i`` and centre ``p_i`` in the lab. Every link axis points along the chain
-(from link ``i`` towards ``i+1``); the joint between links ``i`` and ``i+1`` is at
-``p_i + l e(phi_i) = p_{i+1} - l e(phi_{i+1})`` with ``l = a + c`` and ``e(phi) = (cos phi,
-sin phi)``; the joint angle is ``q_i = phi_{i+1} - phi_i``. Each link carries the body-frame
-inertia ``diag(J, m1, m2)`` on its body velocity ``(Omega, v_long, v_trans)``, no inter-link
-fluid coupling, so the kinetic energy is
+``N`` rigid ellipses (identical, or each with its own ``a_i, b_i, c_i, rho_s,i``), semi-axes
+``a`` (along the link) and ``b``; link ``i`` has orientation ``phi_i`` and centre ``p_i`` in the
+lab. Every link axis points along the chain (from link ``i`` towards ``i+1``); the joint
+between links ``i`` and ``i+1`` is at ``p_i + l_i e(phi_i) = p_{i+1} - l_{i+1} e(phi_{i+1})``
+with ``l_i = a_i + c_i`` and ``e(phi) = (cos phi, sin phi)``; the joint angle is ``q_i =
+phi_{i+1} - phi_i``. Each link carries the body-frame inertia ``diag(J_i, m1_i, m2_i)`` on its
+body velocity ``(Omega, v_long, v_trans)``, no inter-link fluid coupling, so the kinetic
+energy is
 
-    L = 1/2 sum_i (J phidot_i^2 + m1 (e_i . pdot_i)^2 + m2 (n_i . pdot_i)^2),  n_i = J e_i.
+    L = 1/2 sum_i (J_i phidot_i^2 + m1_i (e_i . pdot_i)^2 + m2_i (n_i . pdot_i)^2),  n_i = J e_i.
 
 Configuration: the FULL set ``Q = (x, y, beta, q_1 .. q_{N-1})``, where ``(x, y, beta)`` is the
 lab pose (centre, orientation) of a chosen ``base`` link. No symmetry is used anywhere: the
@@ -78,16 +79,24 @@ def _perp(v):
     return np.stack([-v[..., 1], v[..., 0]], axis=-1)
 
 
-def link_states(g, joint_angles, base: int = 0, l: float = 1.0):
+def _offsets(l, n: int) -> np.ndarray:
+    """Joint-to-centre distances ``l_i`` of the ``n`` links (a scalar: all equal)."""
+    arr = np.broadcast_to(np.asarray(l, dtype=float), (n,))
+    return arr
+
+
+def link_states(g, joint_angles, base: int = 0, l=1.0):
     """Lab orientation ``phi (..., N)`` and centre ``p (..., N, 2)`` of every link.
 
     ``g = (x, y, beta)`` is the lab pose (centre, orientation) of link ``base`` (0-based);
-    ``joint_angles (..., N-1)`` with ``q_i = phi_{i+1} - phi_i``. Broadcasts over leading axes
-    and accepts complex input.
+    ``joint_angles (..., N-1)`` with ``q_i = phi_{i+1} - phi_i``; ``l``: the joint offset of
+    every link (a scalar or one per link). Broadcasts over leading axes and accepts complex
+    input.
     """
     g = np.asarray(g)
     q = np.asarray(joint_angles)
     n = q.shape[-1] + 1
+    l = _offsets(l, n)
     if not 0 <= base < n:
         raise ValueError(f"base must be in 0..{n - 1}, got {base}")
     phi: list = [None] * n
@@ -96,22 +105,22 @@ def link_states(g, joint_angles, base: int = 0, l: float = 1.0):
     p[base] = g[..., :2]
     for i in range(base + 1, n):
         phi[i] = phi[i - 1] + q[..., i - 1]
-        p[i] = p[i - 1] + l * _unit(phi[i - 1]) + l * _unit(phi[i])
+        p[i] = p[i - 1] + l[i - 1] * _unit(phi[i - 1]) + l[i] * _unit(phi[i])
     for i in range(base - 1, -1, -1):
         phi[i] = phi[i + 1] - q[..., i]
-        p[i] = p[i + 1] - l * _unit(phi[i + 1]) - l * _unit(phi[i])
+        p[i] = p[i + 1] - l[i + 1] * _unit(phi[i + 1]) - l[i] * _unit(phi[i])
     lead = np.broadcast_shapes(g.shape[:-1], q.shape[:-1])
     phi = np.stack([np.broadcast_to(f, lead) for f in phi], axis=-1)
     p = np.stack([np.broadcast_to(c, lead + (2,)) for c in p], axis=-2)
     return phi, p
 
 
-def joint_position(phi, p, joint: int, l: float = 1.0):
+def joint_position(phi, p, joint: int, l=1.0):
     """Lab position of the joint between links ``joint`` and ``joint + 1`` (0-based)."""
-    return p[..., joint, :] + l * _unit(phi[..., joint])
+    return p[..., joint, :] + _offsets(l, phi.shape[-1])[joint] * _unit(phi[..., joint])
 
 
-def link_jacobians(Q, base: int = 0, l: float = 1.0):
+def link_jacobians(Q, base: int = 0, l=1.0):
     """``phi (N,)``, ``p (N, 2)``, ``dphi (N, n_Q)``, ``dp (N, 2, n_Q)`` at one configuration
     ``Q = (x, y, beta, q_1..q_{N-1})`` (analytic; complex input allowed)."""
     Q = np.asarray(Q)
@@ -136,7 +145,7 @@ def link_jacobians(Q, base: int = 0, l: float = 1.0):
     return phi, p, dphi, dp
 
 
-def body_velocity_maps(Q, base: int = 0, l: float = 1.0):
+def body_velocity_maps(Q, base: int = 0, l=1.0):
     """``B (N, 3, n_Q)``: link ``i``'s body velocity ``(Omega, v_long, v_trans) = B_i Qdot``."""
     phi, _, dphi, dp = link_jacobians(Q, base, l)
     c, s = np.cos(phi)[:, None], np.sin(phi)[:, None]
@@ -148,14 +157,15 @@ def body_velocity_maps(Q, base: int = 0, l: float = 1.0):
 # --------------------------------------------------------------------------- chain dynamics
 @dataclass(frozen=True)
 class Chain:
-    """``n_links`` identical links ``diag(J, m1, m2)``, joint offset ``l``; ``base`` link carries
-    the group variables ``g = (x, y, beta)``."""
+    """``n_links`` links ``diag(J, m1, m2)``, joint offsets ``l`` (scalars: identical links, or
+    tuples with one entry per link); ``base`` link carries the group variables ``g = (x, y,
+    beta)``."""
 
     n_links: int
-    J: float
-    m1: float
-    m2: float
-    l: float  # noqa: E741 - the paper's symbol
+    J: float | tuple
+    m1: float | tuple
+    m2: float | tuple
+    l: float | tuple  # noqa: E741 - the paper's symbol
     base: int = 0
 
     @classmethod
@@ -163,6 +173,19 @@ class Chain:
                  base: int = 0) -> Chain:
         J, m1, m2 = ellipse_inertia(a, a * b_over_a, rho_s, rho_f)
         return cls(n_links, J, m1, m2, a + c, base)
+
+    @classmethod
+    def uneven(cls, links, rho_f=1.0, base: int = 0) -> Chain:
+        """Links given as ``(a, b, c, rho_s)`` each, in chain order."""
+        inertia = [ellipse_inertia(a, b, rho_s, rho_f) for a, b, _, rho_s in links]
+        J, m1, m2 = (tuple(float(x[k]) for x in inertia) for k in range(3))
+        return cls(len(links), J, m1, m2, tuple(float(a + c) for a, _, c, _ in links), base)
+
+    def _diag(self) -> np.ndarray:
+        """``(N, 3)``: ``(J, m1, m2)`` of every link."""
+        n = self.n_links
+        return np.stack([np.broadcast_to(np.asarray(x, dtype=float), (n,))
+                         for x in (self.J, self.m1, self.m2)], axis=-1)
 
     @property
     def n_q(self) -> int:
@@ -177,15 +200,13 @@ class Chain:
     def mass_matrix(self, Q):
         """``M(Q)`` with ``L = 1/2 Qdot^T M Qdot`` (n_Q, n_Q)."""
         B = body_velocity_maps(Q, self.base, self.l)
-        D = np.array([self.J, self.m1, self.m2])
-        return np.einsum("iak,a,ial->kl", B, D, B)
+        return np.einsum("iak,ia,ial->kl", B, self._diag(), B)
 
     def lagrangian(self, Q, Qdot):
         """Kinetic energy ``1/2 sum_i (J Omega_i^2 + m1 v_long_i^2 + m2 v_trans_i^2)``."""
         B = body_velocity_maps(Q, self.base, self.l)
         v = B @ np.asarray(Qdot)  # (N, 3) link body velocities
-        return 0.5 * (self.J * v[:, 0] ** 2 + self.m1 * v[:, 1] ** 2
-                      + self.m2 * v[:, 2] ** 2).sum()
+        return 0.5 * (self._diag() * v**2).sum()
 
     def momentum(self, Q, Qdot):
         """``dL/dQdot = M(Q) Qdot``; the first three entries are ``p_g`` (lab frame)."""
@@ -217,7 +238,8 @@ def frame_pose(chain: Chain, Q, frame: FrameSpec):
         pos, dpos, psi, dpsi = p[i], dp[i], phi[i], dphi[i]
     elif frame.kind == "joint":
         pos = joint_position(phi, p, i, chain.l)
-        dpos = dp[i] + chain.l * _perp(_unit(phi[i]))[:, None] * dphi[i][None, :]
+        li = _offsets(chain.l, chain.n_links)[i]
+        dpos = dp[i] + li * _perp(_unit(phi[i]))[:, None] * dphi[i][None, :]
         psi = 0.5 * (phi[i] + phi[i + 1])
         dpsi = 0.5 * (dphi[i] + dphi[i + 1])
     else:
@@ -235,15 +257,18 @@ def body_twist_map(chain: Chain, Q, frame: FrameSpec):
 
 @dataclass(frozen=True)
 class RefModel:
-    """A chain with a linear shape map ``q = S theta`` and named body frames and points."""
+    """A chain with an affine shape map ``q = S theta + q0`` and named body frames and points."""
 
     chain: Chain
     S: np.ndarray
     frames: dict[str, FrameSpec] = field(default_factory=dict)
     points: dict[str, FrameSpec] = field(default_factory=dict)
+    #: joint angles at theta = 0 (q = S theta + q0)
+    q0: np.ndarray | None = None
 
     def joint_angles(self, theta):
-        return np.asarray(theta) @ self.S.T
+        q = np.asarray(theta) @ self.S.T
+        return q if self.q0 is None else q + self.q0
 
     def config(self, theta, g=(0.0, 0.0, 0.0)):
         theta = np.asarray(theta)
@@ -251,14 +276,14 @@ class RefModel:
         return np.concatenate([g, self.joint_angles(theta)])
 
     def zero_momentum_velocity(self, theta, g=(0.0, 0.0, 0.0)):
-        """``V (n_Q, 2)``: ``Qdot = V thetadot`` on the zero-momentum set (lab frame)."""
+        """``V (n_Q, n)``: ``Qdot = V thetadot`` on the zero-momentum set (lab frame)."""
         Q = self.config(theta, g)
         M = self.chain.mass_matrix(Q)
         G = -np.linalg.solve(M[:3, :3], M[:3, 3:] @ self.S)
         return np.vstack([G, self.S.astype(G.dtype)])
 
     def connection(self, theta, frame: str, g=(0.0, 0.0, 0.0)):
-        """``A (k, 2)`` in the named frame, ``xi = -A thetadot``; any lab pose ``g`` of the base
+        """``A (k, n)`` in the named frame, ``xi = -A thetadot``; any lab pose ``g`` of the base
         link (the result must not depend on it)."""
         fr = self.frames[frame]
         Q = self.config(theta, g)
@@ -266,7 +291,7 @@ class RefModel:
         return -xi[[ROWS.index(r) for r in fr.rows]]
 
     def reduced_metric(self, theta, g=(0.0, 0.0, 0.0)):
-        """``M_red (2, 2)``: ``1/2 thetadot^T M_red thetadot`` is ``L`` at zero momentum."""
+        """``M_red (n, n)``: ``1/2 thetadot^T M_red thetadot`` is ``L`` at zero momentum."""
         Q = self.config(theta, g)
         V = self.zero_momentum_velocity(theta, g)
         return V.T @ self.chain.mass_matrix(Q) @ V

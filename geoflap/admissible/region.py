@@ -635,7 +635,7 @@ def link_separations(
     m = get_model(model)
     t = as_shapes(theta)
     delta = _clearance(params, joint_clearance)
-    poses = m.frame().module.link_poses(t[..., 0], t[..., 1], params.l)  # (..., N, 3)
+    poses = m.frame().link_poses(t, m.resolve_params(params))  # (..., N, 3)
     full = np.array([params.a, params.b])
     out = []
     for i, j in link_pairs(m):

@@ -77,7 +77,7 @@ def connection(model, params, frame, at, as_json) -> None:
         "dA": exterior_derivative(model, theta, params, fr).tolist(),
         "M": red.M.tolist(),
     }
-    if not fr.abelian:
+    if not fr.group.commutative:
         out["DA"] = total_curvature(model, theta, params, fr).tolist()
     if as_json:
         click.echo(json.dumps(out))

@@ -29,22 +29,26 @@ import numpy as np
 from geoflap.geometry import fourier, se2
 from geoflap.geometry.local_connection import connection, curvature, exterior_derivative
 from geoflap.geometry.reduction import as_shapes, reduce
+from geoflap.model.contract import ModelFrame
+from geoflap.model.group import SE2_ROWS, Group
 from geoflap.model.params import PAPER, LinkParams
-from geoflap.model.registry import Frame, Model, get_model, resolve_frame
+from geoflap.model.registry import Model, get_model, resolve_frame
 
 #: Fewest samples accepted for a stroke.
 MIN_SAMPLES = 8
 
 
-def periodic_samples(samples: np.ndarray, name: str = "samples") -> np.ndarray:
-    """Validate periodic samples (..., N, 2): finite, ``N >= MIN_SAMPLES``, closed.
+def periodic_samples(samples: np.ndarray, name: str = "samples", n: int | None = 2) -> np.ndarray:
+    """Validate periodic samples (..., N, n): finite, ``N >= MIN_SAMPLES``, closed
+    (``n=None``: any number of shape variables).
 
     A repeated endpoint (last sample equal to the first) is dropped. A loop whose closing gap
     (last to first) is far larger than its steps is rejected as not closed.
     """
-    arr = as_shapes(samples, name)
+    arr = as_shapes(samples, name, n)
     if arr.ndim < 2:
-        raise ValueError(f"{name} must have shape (..., N, 2) with N samples, got {arr.shape}")
+        raise ValueError(f"{name} must have shape (..., N, {n or 'n'}) with N samples, got "
+                         f"{arr.shape}")
     scale = max(1.0, float(np.abs(arr).max()))
     if arr.shape[-2] > 1 and np.all(np.abs(arr[..., -1, :] - arr[..., 0, :]) <= 1e-12 * scale):
         arr = arr[..., :-1, :]
@@ -71,11 +75,12 @@ def displacement_line(
     model: str | Model,
     samples: np.ndarray,
     params: LinkParams = PAPER,
-    frame: str | Frame | None = None,
+    frame: str | ModelFrame | None = None,
 ) -> np.ndarray:
-    """(a) ``-closed integral of A(theta) . dtheta``, shape (..., k)."""
+    """(a) ``-closed integral of A(theta) . dtheta``, shape (..., k) (any number of shape
+    variables)."""
     m, fr = resolve_frame(model, frame)
-    th = periodic_samples(samples)
+    th = periodic_samples(samples, n=m.n_shape)
     A = connection(m, th, params, fr)
     thdot = fourier.spectral_derivative(th)
     return -np.einsum("...nri,...ni->...r", A, thdot) / th.shape[-2]
@@ -86,7 +91,7 @@ def _gauss(order: int) -> tuple[np.ndarray, np.ndarray]:
     return 0.5 * (x + 1.0), 0.5 * w
 
 
-def _density(m: Model, fr: Frame, params: LinkParams, pts: np.ndarray, bracket: bool):
+def _density(m: Model, fr: ModelFrame, params: LinkParams, pts: np.ndarray, bracket: bool):
     if bracket:
         return curvature(m, pts, params, fr)
     return -exterior_derivative(m, pts, params, fr)
@@ -94,7 +99,7 @@ def _density(m: Model, fr: Frame, params: LinkParams, pts: np.ndarray, bracket: 
 
 def _antiderivative(
     m: Model,
-    fr: Frame,
+    fr: ModelFrame,
     params: LinkParams,
     theta: np.ndarray,
     ref: np.ndarray,
@@ -115,7 +120,7 @@ def displacement_area(
     model: str | Model,
     samples: np.ndarray,
     params: LinkParams = PAPER,
-    frame: str | Frame | None = None,
+    frame: str | ModelFrame | None = None,
     order: int = 24,
     bracket: bool = True,
 ) -> np.ndarray:
@@ -138,7 +143,7 @@ def displacement_polygon(
     model: str | Model,
     vertices: np.ndarray,
     params: LinkParams = PAPER,
-    frame: str | Frame | None = None,
+    frame: str | ModelFrame | None = None,
     order: int = 24,
     bracket: bool = True,
 ) -> np.ndarray:
@@ -173,18 +178,15 @@ class Holonomy:
 
 def body_velocity(A: np.ndarray, thetadot: np.ndarray, rows: tuple[str, ...]) -> np.ndarray:
     """The body velocity ``xi = g^-1 dg/dt = -A(theta) thetadot`` as an se(2) vector ``(x, y,
-    beta)`` (..., 3): ``A (..., k, 2)`` the connection of a frame with rows ``rows`` (``k``
-    names among ``'x'``, ``'y'``, ``'beta'``), ``thetadot (..., 2)``; the frame's missing rows
-    are 0 (the flapper's abelian frame moves along ``y`` only)."""
-    xi = -np.einsum("...ri,...i->...r", A, thetadot)
-    out = np.zeros(xi.shape[:-1] + (3,))
-    for j, row in enumerate(rows):
-        out[..., ("x", "y", "beta").index(row)] = xi[..., j]
-    return out
+    beta)`` (..., 3): ``A (..., k, n)`` the connection of a frame with rows ``rows`` (``k``
+    names among ``'x'``, ``'y'``, ``'beta'``), ``thetadot (..., n)``; the frame's missing rows
+    are 0 (the flapper's abelian frame moves along ``y`` only). Same as
+    ``Group(rows).body_velocity(A, thetadot)``."""
+    return Group(tuple(rows)).body_velocity(A, thetadot)
 
 
 def _magnus_increments(
-    m: Model, fr: Frame, params: LinkParams, th: np.ndarray, steps: int
+    m: Model, fr: ModelFrame, params: LinkParams, th: np.ndarray, steps: int
 ) -> np.ndarray:
     """The 4th-order Magnus step ``exp(h/2 (X1 + X2) + sqrt(3)/12 h^2 [X1, X2])`` of each
     of ``steps`` equal steps over one period (..., steps, 3), ``X`` at the Gauss points."""
@@ -192,40 +194,76 @@ def _magnus_increments(
     c = np.array([0.5 - np.sqrt(3) / 6, 0.5 + np.sqrt(3) / 6])
     times = ((np.arange(steps)[:, None] + c) * h).ravel()
     pos, vel = fourier.interpolate(th, times, derivative=True)
-    X = body_velocity(reduce(m, pos, params, fr).A, vel, fr.rows)
+    X = fr.group.body_velocity(reduce(m, pos, params, fr).A, vel)
     X = X.reshape(*th.shape[:-2], steps, 2, 3)
     X1, X2 = X[..., 0, :], X[..., 1, :]
     return se2.exp(0.5 * h * (X1 + X2) + (np.sqrt(3) / 12) * h * h * se2.bracket(X1, X2))
+
+
+def _points(m: Model, fr: ModelFrame, params, th0: np.ndarray, g: np.ndarray) -> dict:
+    p = m.resolve_params(params)
+    out = {}
+    for name in fr.points:
+        p0 = fr.point(name, th0, p)
+        out[name] = se2.act(g, p0) - p0
+    return out
 
 
 def holonomy(
     model: str | Model,
     samples: np.ndarray,
     params: LinkParams = PAPER,
-    frame: str | Frame | None = None,
+    frame: str | ModelFrame | None = None,
     steps: int | None = None,
 ) -> Holonomy:
     """(c) Integrate ``g^-1 dg/dt = -A(theta) dtheta/dt`` exactly on SE(2) over one stroke.
 
     4th-order Magnus: ``g_{n+1} = g_n exp(h/2 (X1 + X2) + sqrt(3)/12 h^2 [X1, X2])`` with
     ``X`` at the two Gauss points of each step, ``theta`` and ``thetadot`` from the loop's
-    trigonometric interpolant. Default ``steps = max(4 N, 512)``.
+    trigonometric interpolant (any number of shape variables). Default ``steps = max(4 N,
+    512)``. The product of the steps is the frame's group's (:meth:`Group.holonomy`).
     """
     m, fr = resolve_frame(model, frame)
-    th = periodic_samples(samples)
+    th = periodic_samples(samples, n=m.n_shape)
     steps = max(4 * th.shape[-2], 512) if steps is None else int(steps)
     if steps < 1:
         raise ValueError(f"steps must be a positive integer, got {steps}")
-    increments = _magnus_increments(m, fr, params, th, steps)
-    g = np.zeros(th.shape[:-2] + (3,))
-    for k in range(steps):
-        g = se2.compose(g, increments[..., k, :])
-    points = {}
-    l = params.l
-    for name in fr.module.POINTS:
-        p0 = getattr(fr.module, f"point_{name}")(th[..., 0, 0], th[..., 0, 1], l)
-        points[name] = se2.act(g, p0) - p0
-    return Holonomy(g, points, steps)
+    g = fr.group.holonomy(_magnus_increments(m, fr, params, th, steps))
+    return Holonomy(g, _points(m, fr, params, th[..., 0, :], g), steps)
+
+
+def _line_motion(m: Model, fr: ModelFrame, params, th: np.ndarray,
+                 A: np.ndarray | None = None) -> np.ndarray:
+    """Net motion of a commutative group: the line integral, embedded in (x, y, beta)."""
+    if A is None:
+        A = connection(m, th, params, fr)
+    thdot = fourier.spectral_derivative(th)
+    return fr.group.embed(-np.einsum("...nri,...ni->...r", A, thdot) / th.shape[-2])
+
+
+def _magnus_motion(m: Model, fr: ModelFrame, params, th: np.ndarray,
+                   A: np.ndarray | None = None) -> np.ndarray:
+    return holonomy(m, th, params, fr).g
+
+
+#: How each group's net motion is computed exactly (:attr:`Group.holonomy_method`).
+HOLONOMY_METHODS = {"line": _line_motion, "magnus": _magnus_motion}
+
+
+def net_motion(
+    model: str | Model,
+    samples: np.ndarray,
+    params: LinkParams = PAPER,
+    frame: str | ModelFrame | None = None,
+    A: np.ndarray | None = None,
+) -> np.ndarray:
+    """Net motion ``g(0)^-1 g(T)`` of a stroke as ``(x, y, beta)`` in the frame at the stroke's
+    start, shape (..., 3), by the frame's group's exact method (line integral in a
+    commutative group, the Magnus integrator in SE(2)). ``A``: the connection at the samples,
+    when already at hand."""
+    m, fr = resolve_frame(model, frame)
+    th = periodic_samples(samples, n=m.n_shape)
+    return HOLONOMY_METHODS[fr.group.holonomy_method](m, fr, params, th, A)
 
 
 @dataclass(frozen=True)
@@ -242,13 +280,13 @@ def body_path(
     model: str | Model,
     samples: np.ndarray,
     params: LinkParams = PAPER,
-    frame: str | Frame | None = None,
+    frame: str | ModelFrame | None = None,
     substeps: int = 4,
 ) -> BodyPath:
     """Lab-frame motion during one stroke: the Magnus integration of :func:`holonomy` with
     ``substeps`` steps per sample interval, recorded at every sample time."""
     m, fr = resolve_frame(model, frame)
-    th = periodic_samples(samples)
+    th = periodic_samples(samples, n=m.n_shape)
     n = th.shape[-2]
     steps = n * int(substeps)
     inc = _magnus_increments(m, fr, params, th, steps)
@@ -260,8 +298,9 @@ def body_path(
             g[..., (k + 1) // substeps, :] = cur
     closed = np.concatenate([th, th[..., :1, :]], axis=-2)
     points = {}
-    for name in fr.module.POINTS:
-        body = getattr(fr.module, f"point_{name}")(closed[..., 0], closed[..., 1], params.l)
+    p = m.resolve_params(params)
+    for name in fr.points:
+        body = fr.point(name, closed, p)
         points[name] = se2.act(g, body) - body[..., :1, :]
     return BodyPath(g, points)
 
@@ -271,11 +310,17 @@ def net_displacement(
 ) -> np.ndarray:
     """Distance travelled per stroke ``D`` along the model's forward direction, shape (...).
 
-    Flapper: the exact abelian reduction (middle joint along the symmetry axis). Models
-    without an abelian frame: the forward row of the SE(2) holonomy.
+    Flapper: the exact abelian reduction (middle joint along the symmetry axis). Other
+    models: the forward row of the net motion in their forward frame (:func:`net_motion`).
     """
     m = get_model(model)
     fr, row = m.forward_frame()
-    if fr.abelian:
-        return displacement_line(m, samples, params, fr)[..., row]
-    return holonomy(m, samples, params, fr).g[..., ("x", "y", "beta").index(fr.rows[row])]
+    return forward_displacement(m, samples, params, fr, row)
+
+
+def forward_displacement(m: Model, samples: np.ndarray, params, fr: ModelFrame, row: int,
+                         A: np.ndarray | None = None) -> np.ndarray:
+    """Row ``row`` (of the frame's group) of the net motion, shape (...); ``A``: the
+    connection at the samples when already at hand (reused by the line integral)."""
+    g = net_motion(m, samples, params, fr, A)
+    return g[..., SE2_ROWS.index(fr.group.rows[row])]

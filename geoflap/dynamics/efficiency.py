@@ -23,9 +23,12 @@ from dataclasses import dataclass
 import numpy as np
 
 from geoflap.admissible.region import Polygon, diamond
-from geoflap.dynamics.displacement import displacement_line, holonomy, periodic_samples
+from geoflap.dynamics.displacement import (
+    displacement_line,
+    forward_displacement,
+    periodic_samples,
+)
 from geoflap.dynamics.torque import _period, discrete_torques, energy_cost_from, torques_from
-from geoflap.geometry import fourier
 from geoflap.geometry.reduction import reduce
 from geoflap.model.params import PAPER, LinkParams
 from geoflap.model.registry import Model, get_model
@@ -61,8 +64,8 @@ def net_rotation(model: str | Model, samples: np.ndarray, params: LinkParams = P
     """Net rotation per stroke of the model's first SE(2) frame (rad), shape (...)."""
     m = get_model(model)
     for fr in m.frames.values():
-        if "beta" in fr.rows:
-            return displacement_line(m, samples, params, fr)[..., fr.rows.index("beta")]
+        if "beta" in fr.group.rows:  # the rotation is abelian: its line integral is exact
+            return displacement_line(m, samples, params, fr)[..., fr.group.row("beta")]
     return np.zeros(np.shape(samples)[:-2])
 
 
@@ -81,13 +84,7 @@ def _abelian_costs(fr, th: np.ndarray, T: np.ndarray, params: LinkParams):
         d1[-1] = 0.0  # as fourier.spectral_derivative, applied twice for the acceleration
     vel0 = np.fft.irfft(spec * d1[:, None], n=n, axis=-2)  # d/dt at period 1
     acc0 = np.fft.irfft(spec * (d1 * d1)[:, None], n=n, axis=-2)
-    args = (th[..., 0], th[..., 1], *params.symbols())
-    both = getattr(fr.module, "inertia_blocks_with_d1", None)  # generated modules have it
-    if both is not None:
-        loc, cpl, shp, dloc, dcpl, dshp = both(*args)
-    else:
-        loc, cpl, shp = fr.module.inertia_blocks(*args)
-        dloc, dcpl, dshp = fr.module.inertia_blocks_d1(*args)
+    (loc, cpl, shp), (dloc, dcpl, dshp) = fr.inertia_blocks(th, params, (0, 1))
     Q = loc[..., 0, 0]
     P1, P2 = cpl[..., 0, 0], cpl[..., 0, 1]
     S11, S12, S22 = shp[..., 0, 0], shp[..., 0, 1], shp[..., 1, 1]
@@ -146,7 +143,7 @@ def evaluate(
     NaN), which needs an SE(2) frame; for the flapper it is zero by symmetry.
     """
     m = get_model(model)
-    th = periodic_samples(samples)
+    th = periodic_samples(samples, n=m.n_shape)
     poly = polygon if polygon is not None else diamond()
     T = np.broadcast_to(_period(period), th.shape[:-2])
     per_block = max(1, BLOCK_SAMPLES // th.shape[-2])
@@ -170,15 +167,11 @@ def evaluate(
             key: np.concatenate([getattr(p, key) for p in parts]).reshape(th.shape[:-2])
             for key in Efficiency.__dataclass_fields__})
     fr, row = m.forward_frame()
-    if fr.abelian and torque_method == "continuous":
-        D, W, E = _abelian_costs(fr, th, T, params)
+    if fr.group.k == 1 and m.n_shape == 2 and torque_method == "continuous":
+        D, W, E = _abelian_costs(fr, th, T, m.resolve_params(params))
         return _finish(m, th, T, params, poly, D, W, E, rotation)
     r = reduce(m, th, params, fr, order=1)
-    if fr.abelian:
-        thdot = fourier.spectral_derivative(th)
-        D = -np.einsum("...ni,...ni->...", r.A[..., row, :], thdot) / th.shape[-2]
-    else:
-        D = holonomy(m, th, params, fr).g[..., ("x", "y", "beta").index(fr.rows[row])]
+    D = forward_displacement(m, th, params, fr, row, A=r.A)
     if torque_method == "continuous":
         tau = torques_from(r, th, T)
     elif torque_method == "discrete":

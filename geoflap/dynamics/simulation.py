@@ -18,7 +18,6 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from geoflap.dynamics.displacement import body_velocity
 from geoflap.dynamics.torque import discrete_lagrangian_derivatives
 from geoflap.geometry import se2
 from geoflap.geometry.reduction import reduce
@@ -28,7 +27,7 @@ from geoflap.model.registry import Model, get_model
 
 @dataclass(frozen=True)
 class Trajectory:
-    """Result of :func:`simulate`: times (K+1,), shapes (K+1, 2), poses g (K+1, 3) of the
+    """Result of :func:`simulate`: times (K+1,), shapes (K+1, n), poses g (K+1, 3) of the
     frame, discrete energies (K,) ``1/2 v^T M(qbar) v`` on each step, Newton iterations."""
 
     times: np.ndarray
@@ -39,7 +38,7 @@ class Trajectory:
 
 
 def _jac_d1_wrt_q1(M, dM, ddM, delta, h):
-    """d/d q1 of ``D1 L_d(q0, q1)`` (2x2)."""
+    """d/d q1 of ``D1 L_d(q0, q1)`` (n x n)."""
     # D1_i = -(M delta)_i / h + 1/(4h) delta^T d_i M delta, with M = M(qbar), qbar' = 1/2
     term1 = -(M + 0.5 * np.einsum("jip,p->ij", dM, delta)) / h
     term2 = (0.5 * np.einsum("ipj,p->ij", dM, delta)
@@ -65,24 +64,25 @@ def simulate(
     ``theta1``: the shape at ``t = h``; when given it replaces the discrete Legendre
     transform of ``thetadot0`` (the discrete trajectory is then fixed by ``(theta0, theta1)``).
 
-    ``torque``: ``None`` (free motion), a function ``tau(t) -> (2,)`` sampled at ``t_k = k h``,
-    or an array ``(steps, 2)`` of torques at ``t_0 .. t_{steps-1}``.
+    ``torque``: ``None`` (free motion), a function ``tau(t) -> (n,)`` sampled at ``t_k = k h``,
+    or an array ``(steps, n)`` of torques at ``t_0 .. t_{steps-1}``.
     """
     m = get_model(model)
     fr = m.frame(frame)
+    n = m.n_shape
     if steps < 2 or duration <= 0 or not np.isfinite(duration):
         raise ValueError(f"need steps >= 2 and a finite duration > 0, got {steps}, {duration}")
     h = duration / steps
     times = np.arange(steps + 1) * h
     if torque is None:
-        taus = np.zeros((steps, 2))
+        taus = np.zeros((steps, n))
     elif callable(torque):
         taus = np.array([np.asarray(torque(t), dtype=float) for t in times[:-1]])
     else:
         taus = np.asarray(torque, dtype=float)
-        if taus.shape != (steps, 2):
-            raise ValueError(f"torque array must have shape ({steps}, 2), got {taus.shape}")
-    q = np.zeros((steps + 1, 2))
+        if taus.shape != (steps, n):
+            raise ValueError(f"torque array must have shape ({steps}, {n}), got {taus.shape}")
+    q = np.zeros((steps + 1, n))
     q[0] = np.asarray(theta0, dtype=float)
     p0 = reduce(m, q[0], params).M @ np.asarray(thetadot0, dtype=float)
     total_newton = 0
@@ -119,9 +119,9 @@ def simulate(
         q[k + 1] = solve(q[k], d2, h * taus[k])
     mid = 0.5 * (q[1:] + q[:-1])
     vel = np.diff(q, axis=0) / h
-    red = reduce(m, mid, params)
+    red = reduce(m, mid, params, fr)  # A in the chosen frame (M is the same in every frame)
     energy = 0.5 * np.einsum("ki,kij,kj->k", vel, red.M, vel)
-    xi = body_velocity(red.A, vel, fr.rows)
+    xi = fr.group.body_velocity(red.A, vel)
     steps_g = se2.exp(h * xi)
     poses = np.zeros((steps + 1, 3))
     for j in range(steps):

@@ -40,7 +40,7 @@ def _period(period: float | np.ndarray) -> np.ndarray:
 def christoffel(
     model: str | Model, theta: np.ndarray, params: LinkParams = PAPER
 ) -> np.ndarray:
-    """Christoffel symbols of the second kind ``Gamma^i_jk`` of ``M``, shape (..., 2, 2, 2)."""
+    """Christoffel symbols of the second kind ``Gamma^i_jk`` of ``M``, shape (..., n, n, n)."""
     r = reduce(model, theta, params, order=1)
     return _christoffel(r.M, r.dM)
 
@@ -65,7 +65,8 @@ def torques(
     params: LinkParams = PAPER,
 ) -> np.ndarray:
     """(a) Continuous inverse dynamics ``tau = M thetaddot + Gamma[thetadot, thetadot]`` at the
-    samples (..., N, 2); ``period`` broadcasts over the leading axes."""
+    samples (..., N, n); ``period`` broadcasts over the leading axes. ``tau_i`` is conjugate to
+    shape variable ``i`` (``P^T`` times the joint torques of a chain with ``q = P s + q0``)."""
     th = np.asarray(samples, dtype=float)
     return torques_from(reduce(model, th, params, order=1), th, period)
 
@@ -78,6 +79,11 @@ def torques_from(r: Reduced, samples: np.ndarray, period: float | np.ndarray) ->
     vel = d1 / T
     acc = fourier.spectral_derivative(d1) / T**2
     M, dM = r.M, r.dM
+    if M.shape[-1] != 2:
+        # any number of shape variables: the same three terms by einsum
+        qform = np.einsum("...ipq,...p,...q->...i", dM, vel, vel)
+        mdot_v = np.einsum("...jpq,...j,...q->...p", dM, vel, vel)
+        return np.einsum("...pq,...q->...p", M, acc) + mdot_v - 0.5 * qform
     v0, v1 = vel[..., 0], vel[..., 1]
     # tau = M acc + (dM/dt) v - 1/2 (v^T d_i M v), dM/dt = v_j d_j M
     qform = (dM[..., :, 0, 0] * (v0 * v0)[..., None] + 2 * dM[..., :, 0, 1] * (v0 * v1)[..., None]
@@ -97,7 +103,7 @@ def discrete_lagrangian_derivatives(
         D1 L_d = -M delta / h + delta^T (d_i M) delta / (4h),
         D2 L_d =  M delta / h + delta^T (d_i M) delta / (4h),
 
-    from ``M (..., 2, 2)`` and ``dM (..., 2, 2, 2)`` (``dM[..., i, :, :] = d_i M``) at the
+    from ``M (..., n, n)`` and ``dM (..., n, n, n)`` (``dM[..., i, :, :] = d_i M``) at the
     midpoint, steps ``delta (..., 2)`` and time step ``h``. ``-D1 L_d`` and ``D2 L_d`` are the
     discrete Legendre transforms (momenta) at the start and end of the step.
     """
@@ -155,6 +161,8 @@ def energy_cost_from(r: Reduced, samples: np.ndarray, period: float | np.ndarray
     T = _period(period)
     v = fourier.spectral_derivative(samples) / T[..., None, None]
     M = r.M
+    if M.shape[-1] != 2:
+        return T * np.mean(np.einsum("...p,...pq,...q->...", v, M, v), axis=-1)
     vmv = M[..., 0, 0] * v[..., 0] ** 2 + 2 * M[..., 0, 1] * v[..., 0] * v[..., 1] \
         + M[..., 1, 1] * v[..., 1] ** 2
     return T * np.mean(vmv, axis=-1)

@@ -3,8 +3,11 @@
 With ``L = 1/2 [xi; thetadot]^T [[I_loc, I_cpl], [I_cpl^T, I_shp]] [xi; thetadot]`` (generated
 code), zero momentum ``I_loc xi + I_cpl thetadot = 0`` gives ``xi = -A thetadot`` with
 
-    A = I_loc^-1 I_cpl                       shape (..., k, 2)
-    M = I_shp - I_cpl^T A                    shape (..., 2, 2)   (reduced / locked-out metric)
+    A = I_loc^-1 I_cpl                       shape (..., k, n)
+    M = I_shp - I_cpl^T A                    shape (..., n, n)   (reduced / locked-out metric)
+
+(``k`` group rows, ``n`` shape variables; the blocks come from the frame,
+:class:`geoflap.model.contract.ModelFrame`).
 
 Derivatives come from the symbolic derivatives of the blocks by the exact quotient rule
 (no finite differences):
@@ -30,16 +33,20 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from geoflap.model.contract import ModelFrame
 from geoflap.model.params import PAPER, LinkParams
-from geoflap.model.registry import Frame, Model, resolve_frame
+from geoflap.model.registry import Model, resolve_frame
 
 
-def as_shapes(theta: np.ndarray, name: str = "theta") -> np.ndarray:
-    """Validate an array of shapes ``(..., 2)`` (radians): finite, last axis of length 2."""
+def as_shapes(theta: np.ndarray, name: str = "theta", n: int | None = 2) -> np.ndarray:
+    """Validate an array of shapes ``(..., n)`` (radians): finite, last axis of length ``n``
+    (``n=None``: any length >= 1)."""
     arr = np.asarray(theta, dtype=float)
-    if arr.ndim == 0 or arr.shape[-1] != 2:
+    if arr.ndim == 0 or (n is not None and arr.shape[-1] != n) or arr.shape[-1] < 1:
+        want = "n >= 1" if n is None else str(n)
+        names = " (theta1, theta2)" if n == 2 else ""
         raise ValueError(
-            f"{name} must have a last axis of length 2 (theta1, theta2), got shape {arr.shape}"
+            f"{name} must have a last axis of length {want}{names}, got shape {arr.shape}"
         )
     if not np.all(np.isfinite(arr)):
         bad = np.argwhere(~np.isfinite(arr))[0]
@@ -52,9 +59,9 @@ def as_shapes(theta: np.ndarray, name: str = "theta") -> np.ndarray:
 class Reduced:
     """Connection and reduced metric at an array of shapes, with derivatives up to ``order``.
 
-    ``A (..., k, 2)``, ``M (..., 2, 2)``; with order >= 1 ``dA (..., 2, k, 2)``,
-    ``dM (..., 2, 2, 2)``; with order >= 2 ``ddA (..., 2, 2, k, 2)``, ``ddM (..., 2, 2, 2, 2)``;
-    with order 3 ``dddA (..., 2, 2, 2, k, 2)``, ``dddM (..., 2, 2, 2, 2, 2)``.
+    ``A (..., k, n)``, ``M (..., n, n)``; with order >= 1 ``dA (..., n, k, n)``,
+    ``dM (..., n, n, n)``; with order >= 2 ``ddA (..., n, n, k, n)``, ``ddM (..., n, n, n, n)``;
+    with order 3 ``dddA (..., n, n, n, k, n)``, ``dddM (..., n, n, n, n, n)``.
     """
 
     A: np.ndarray
@@ -91,56 +98,51 @@ def reduce(
     model: str | Model,
     theta: np.ndarray,
     params: LinkParams = PAPER,
-    frame: str | Frame | None = None,
+    frame: str | ModelFrame | None = None,
     order: int = 0,
     lower: Reduced | None = None,
 ) -> Reduced:
-    """Evaluate ``A``, ``M`` and their derivatives up to ``order`` (0 to 3) at ``theta``.
+    """Evaluate ``A``, ``M`` and their derivatives up to ``order`` (0 to 3) at ``theta``
+    ``(..., n)``, ``n`` the model's number of shape variables.
 
     ``lower``: an order-1 result of this function at the same ``theta`` (and frame and
     parameters), which keeps its blocks; its orders are reused and only orders 2-3 computed.
     """
     m, fr = resolve_frame(model, frame)
-    th = as_shapes(theta)
+    th = as_shapes(theta, n=m.n_shape)
+    p = m.resolve_params(params)
     if order not in (0, 1, 2, 3):
         raise ValueError(f"order must be 0, 1, 2 or 3, got {order!r}")
-    args = (th[..., 0], th[..., 1], *params.symbols())
     if lower is not None and order >= 2:
         if lower.blocks is None:
             raise ValueError("lower must be an order-1 result of reduce (which keeps its "
                              "blocks)")
-        return _higher(fr, args, lower, order)
-    both = getattr(fr.module, "inertia_blocks_with_d1", None) if order >= 1 else None
-    if both is not None:  # generated modules have the fused passes; test models may not
-        loc, cpl, shp, d_loc, d_cpl, d_shp = both(*args)
+        return _higher(fr, th, p, lower, order)
+    if order >= 1:
+        (loc, cpl, shp), (d_loc, d_cpl, d_shp) = fr.inertia_blocks(th, p, (0, 1))
     else:
-        loc, cpl, shp = fr.module.inertia_blocks(*args)
+        ((loc, cpl, shp),) = fr.inertia_blocks(th, p, (0,))
     A = _solve(loc, cpl)
     M = shp - _mm(_t(cpl), A)
     if order == 0:
         return Reduced(A, M)
-    if both is None:
-        d_loc, d_cpl, d_shp = fr.module.inertia_blocks_d1(*args)
     loc_j, A_j, cpl_j = loc[..., None, :, :], A[..., None, :, :], cpl[..., None, :, :]
     dA = _solve(loc_j, d_cpl - _mm(d_loc, A_j))
     dM = d_shp - _mm(_t(d_cpl), A_j) - _mm(_t(cpl_j), dA)
     dM = 0.5 * (dM + _t(dM))
     if order == 1:
         return Reduced(A, M, dA, dM, blocks=(loc, cpl, d_loc, d_cpl))
-    return _higher(fr, args, Reduced(A, M, dA, dM, blocks=(loc, cpl, d_loc, d_cpl)), order)
+    return _higher(fr, th, p, Reduced(A, M, dA, dM, blocks=(loc, cpl, d_loc, d_cpl)), order)
 
 
-def _higher(fr: Frame, args: tuple, red: Reduced, order: int) -> Reduced:
+def _higher(fr: ModelFrame, th: np.ndarray, params, red: Reduced, order: int) -> Reduced:
     """Orders 2 (and 3) on top of an order-1 :class:`Reduced` that kept its blocks."""
     loc = red.blocks[0]
     ddd = None  # the blocks' third derivatives (order 3)
-    fused = getattr(fr.module, "inertia_blocks_d2_d3", None) if order == 3 else None
-    if fused is not None:  # generated modules have the fused pass; test models may not
-        dd_loc, dd_cpl, dd_shp, *ddd = fused(*args)
+    if order == 3:
+        (dd_loc, dd_cpl, dd_shp), ddd = fr.inertia_blocks(th, params, (2, 3))
     else:
-        dd_loc, dd_cpl, dd_shp = fr.module.inertia_blocks_d2(*args)
-        if order == 3:
-            ddd = fr.module.inertia_blocks_d3(*args)
+        ((dd_loc, dd_cpl, dd_shp),) = fr.inertia_blocks(th, params, (2,))
     if loc.shape[-1] == 1:
         return _higher_scalar(red, dd_loc, dd_cpl, dd_shp, ddd)
     return _higher_general(red, dd_loc, dd_cpl, dd_shp, ddd)

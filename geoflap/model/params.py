@@ -86,3 +86,42 @@ class LinkParams:
 
 #: The paper's defaults: ``a = rho_s = rho_f = 1``, ``c = 0``, ``b/a = 0.1``.
 PAPER = LinkParams()
+
+
+@dataclass(frozen=True)
+class ChainParams:
+    """Per-link parameters of a chain of possibly different ellipses (one fluid density).
+
+    ``links[i]`` is link ``i+1`` in chain order; every link must have the same ``rho_f``.
+    """
+
+    links: tuple[LinkParams, ...]
+
+    def __post_init__(self) -> None:
+        links = tuple(self.links)
+        if len(links) < 2:
+            raise ValueError(f"a chain needs at least 2 links, got {len(links)}")
+        for i, link in enumerate(links):
+            if not isinstance(link, LinkParams):
+                raise ValueError(f"links[{i}] must be a LinkParams, got {link!r}")
+        if len({link.rho_f for link in links}) != 1:
+            raise ValueError(f"every link must have the same fluid density rho_f, got "
+                             f"{[link.rho_f for link in links]}")
+        object.__setattr__(self, "links", links)
+
+    @classmethod
+    def identical(cls, n: int, link: LinkParams = PAPER) -> ChainParams:
+        """``n`` copies of one link."""
+        return cls((link,) * n)
+
+    @property
+    def n_links(self) -> int:
+        return len(self.links)
+
+    @property
+    def rho_f(self) -> float:
+        return self.links[0].rho_f
+
+    def symbols(self) -> tuple[tuple[float, ...], ...]:
+        """``(J, m1, m2, l)`` of every link, an ``(N, 4)`` nested tuple."""
+        return tuple(link.symbols() for link in self.links)

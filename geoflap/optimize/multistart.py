@@ -324,7 +324,7 @@ def cluster(results: Sequence[StartResult], value_rtol: float = 1e-3,
 def _settings(problem: Problem, nodes: int, max_iter: int) -> dict[str, Any]:
     """What a per-start result depends on (besides its initial stroke), JSON-ready."""
     return {
-        "model": problem.model, "params": dataclasses.asdict(problem.params),
+        "model": get_model(problem.model).name, "params": dataclasses.asdict(problem.params),
         "objective": problem.objective, "cost": problem.cost, "period": problem.period,
         "speed": problem.speed, "distance": problem.distance,
         "polygon": problem.polygon.vertices.tolist(), "nodes": nodes, "max_iter": max_iter,
@@ -427,10 +427,11 @@ def _run_dask(problem: Problem, todo: dict[int, Stroke], nodes: int, max_iter: i
 
 
 def _portable(problem: Problem) -> Problem:
-    """The problem with its model as a name (a :class:`Model` holds modules: not picklable)."""
+    """The problem with its model as a name (shipped models) or as a model that pickles by its
+    spec (:meth:`geoflap.model.registry.Model.portable`)."""
     if isinstance(problem.model, str):
         return problem
-    return dataclasses.replace(problem, model=get_model(problem.model).name)
+    return dataclasses.replace(problem, model=get_model(problem.model).portable())
 
 
 def scan(

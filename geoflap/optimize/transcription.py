@@ -233,7 +233,7 @@ def displacement(
     delta, mid = _steps(q)
     red = reduced if reduced is not None else reduce(m, mid, params, fr,
                                                      order=2 if hessian else 1)
-    if not fr.abelian:
+    if not fr.group.commutative:
         D, grad = _holonomy_displacement(red.A, red.dA, delta, fr.rows, row)
         if not hessian:
             return D, grad
@@ -281,7 +281,7 @@ def values_and_reduction(
     n = q.shape[0]
     h = period / n
     delta, mid = _steps(q)
-    shared = forward is default and forward.abelian
+    shared = forward is default and forward.group.commutative
     red = reduce(m, mid, params, forward if shared else None, order=1)
     if cost == "torque":
         d1, d2 = discrete_lagrangian_derivatives(red.M, red.dM, delta, h)
@@ -308,7 +308,7 @@ def second_order(
     m, default = resolve_frame(model)
     forward, _ = m.forward_frame()
     red = None
-    if forward is default and forward.abelian:
+    if forward is default and forward.group.commutative:
         red = reduce(m, _steps(q)[1], params, forward, order=3, lower=lower)
     C, grad_C, hess_C = cost_hessian(m, q, period, params, cost, reduced=red)
     D, grad_D, hess_D = displacement(m, q, params, hessian=True, reduced=red)

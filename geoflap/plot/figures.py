@@ -102,7 +102,7 @@ def _new_axes(ax: plt.Axes | None, figsize: tuple[float, float]) -> plt.Axes:
 def _frame(m: Model) -> tuple[Frame, int, str]:
     """The forward frame, the lab axis (0 = x, 1 = y) of forward motion, the tracked point."""
     fr, row = m.forward_frame()
-    return fr, _AXES.index(fr.rows[row]), fr.module.POINTS[0]
+    return fr, _AXES.index(fr.rows[row]), fr.points[0]
 
 
 def body_link_poses(model: str | Model, shapes: np.ndarray, params: LinkParams = PAPER
@@ -111,7 +111,7 @@ def body_link_poses(model: str | Model, shapes: np.ndarray, params: LinkParams =
     m = get_model(model)
     fr, _, _ = _frame(m)
     th = np.asarray(shapes, dtype=float)
-    raw = fr.module.link_poses(th[..., 0], th[..., 1], params.l)
+    raw = fr.link_poses(th, m.resolve_params(params))
     return np.stack([raw[..., 1], raw[..., 2], raw[..., 0]], axis=-1)
 
 
@@ -163,7 +163,7 @@ def lab_motion(model: str | Model, stroke: Stroke, params: LinkParams = PAPER, s
     g = path.g[::every]
     links = se2.compose(g[:, None, :], body_link_poses(m, shapes, params))
     trace = path.points[point]
-    body0 = getattr(fr.module, f"point_{point}")(shapes[0, 0], shapes[0, 1], params.l)
+    body0 = fr.point(point, shapes[0], m.resolve_params(params))
     trace = trace + body0  # body_path reports displacements; positions start at body0
     times = np.arange(steps + 1) * (stroke.period / steps)
     return LabMotion(times, shapes, g, links, trace[::every], trace)

@@ -71,8 +71,9 @@ def curvature_map(
     verts = np.vstack([poly.vertices, poly.vertices[:1]])
     ax.plot(verts[:, 0], verts[:, 1], "k-", lw=1.0)
     cb = ax.figure.colorbar(mesh, ax=ax)
-    label = "F" if fr.abelian else f"F_{{{row}}}"
-    cb.set_label(rf"${label} = -D\!A$ (per rad$^2$)" if not fr.abelian else r"$F = -dA$")
+    label = "F" if fr.group.commutative else f"F_{{{row}}}"
+    cb.set_label(rf"${label} = -D\!A$ (per rad$^2$)" if not fr.group.commutative
+                 else r"$F = -dA$")
     xl, yl = shape_labels(m)
     ax.set_xlabel(xl)
     ax.set_ylabel(yl)

@@ -44,9 +44,9 @@ Enclosure = Callable[[np.ndarray, np.ndarray], "BoxEnclosure"]
 
 def _terms(model: Model):
     fr, row = model.forward_frame()
-    if not fr.abelian or row != 0:
+    if not fr.group.commutative or row != 0:
         return None
-    return getattr(fr.module, "curvature_metric_terms", None)
+    return getattr(getattr(fr, "module", None), "curvature_metric_terms", None)
 
 
 def model_enclosure(model: Model, params: LinkParams) -> Enclosure | None:

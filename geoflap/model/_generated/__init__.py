@@ -1,9 +1,9 @@
 """Generated model code. DO NOT EDIT: regenerate with `geoflap derive`.
 
-Source: geoflap/model/derive/*.py, sha256 9072ae2496c5d721141348f47b98e6822c981cee8b6f6efeff5a275ebfb9acfe
+Source: geoflap/model/derive/*.py, sha256 9c30bb5f92a55d866ebb4feafc80adf2495b05272ab54db03aee32c11617804a
 """
 
-SOURCE_SHA256 = '9072ae2496c5d721141348f47b98e6822c981cee8b6f6efeff5a275ebfb9acfe'
+SOURCE_SHA256 = '9c30bb5f92a55d866ebb4feafc80adf2495b05272ab54db03aee32c11617804a'
 
 #: (model, frame) -> module name in this package
 MODULES = {
@@ -11,4 +11,28 @@ MODULES = {
     ('flapper4', 'middle-se2'): 'flapper4_middle_se2',
     ('flapper4', 'link3'): 'flapper4_link3',
     ('chain3', 'middle'): 'chain3_middle',
+}
+
+#: model -> what the registry needs, emitted from geoflap/model/derive/specs.py
+CATALOGUE = {
+    'flapper4': {
+        'description': 'symmetric four-link flapper of Ross (2006)',
+        'shape_names': ('theta1', 'theta2'),
+        'labels': ('$\\theta_1$', '$\\theta_2$'),
+        'frames': {'middle': 'flapper4_middle', 'middle-se2': 'flapper4_middle_se2', 'link3': 'flapper4_link3'},
+        'default_frame': 'middle',
+        'forward': ('middle', 'y'),
+        'n_links': 4,
+        'symmetric': True,
+    },
+    'chain3': {
+        'description': 'three-link perfect-fluid swimmer (Kanso et al. 2005), middle-link frame',
+        'shape_names': ('alpha1', 'alpha2'),
+        'labels': ('$\\alpha_1$', '$\\alpha_2$'),
+        'frames': {'middle': 'chain3_middle'},
+        'default_frame': 'middle',
+        'forward': ('middle', 'x'),
+        'n_links': 3,
+        'symmetric': False,
+    },
 }

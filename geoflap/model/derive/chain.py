@@ -144,6 +144,12 @@ class ModelSpec:
     frames: dict[str, tuple[LinkFrame | JointFrame, tuple[str, ...]]]
     shape_names: tuple[str, str] = ("theta1", "theta2")
     points: dict[str, tuple[LinkFrame | JointFrame, sp.Matrix]] = field(default_factory=dict)
+    #: (frame, row) whose net motion is the distance D a stroke travels
+    forward: tuple[str, str] = ("middle", "y")
+    #: mirror-symmetric body (symmetric strokes move it along a fixed axis)
+    symmetric: bool = False
+    #: TeX labels of the shape variables, for plots
+    labels: tuple[str, str] = (r"$\theta_1$", r"$\theta_2$")
 
 
 def link_placements(spec: ModelSpec, frame_name: str) -> list[Placement]:

@@ -170,13 +170,23 @@ def _derivative(mat: sp.Matrix, order: int, half: bool) -> sp.Array:
                      for i in (0, 1)])
 
 
+def _unique(symbols) -> tuple[sp.Symbol, ...]:
+    return tuple(dict.fromkeys(symbols))
+
+
+def link_arguments(spec: ModelSpec) -> tuple[sp.Symbol, ...]:
+    """The parameter arguments of the generated functions: every distinct ``J``, then every
+    ``m1``, ``m2`` and ``l`` of the links (``J, m1, m2, l`` for identical links)."""
+    return tuple(s for name in ("J", "m1", "m2", "l")
+                 for s in _unique(getattr(link, name) for link in spec.links))
+
+
 def module_text(spec: ModelSpec, frame: str) -> str:
     """Source text of the generated module for one model frame."""
     half = half_angle(spec, frame)
     loc, cpl, shp = (b.applyfunc(lambda e: to_poly(e, half)) for b in inertia_blocks(spec, frame))
     k = loc.shape[0]
-    link = spec.links[0]
-    params = (link.J, link.m1, link.m2, link.l)
+    params = link_arguments(spec)
     args = (*THETA, *params)
     n = len(spec.links)
     doc_args = "Arguments: theta1, theta2 (rad, arrays broadcast together), J, m1, m2, l."
@@ -256,7 +266,7 @@ def module_text(spec: ModelSpec, frame: str) -> str:
     )
     placed = link_placements(spec, frame)
     poses = sp.Matrix([[pl.phi, pl.p[0], pl.p[1]] for pl in placed])
-    pose_args = (*THETA, link.l)
+    pose_args = (*THETA, *_unique(link.l for link in spec.links))
     parts.append(
         _function(
             "link_poses",

@@ -43,14 +43,33 @@ def generate() -> dict[str, str]:
             names.append((spec.name, frame, name))
             files[f"{name}.py"] = module_text(spec, frame)
     registry = "\n".join(f"    ({m!r}, {f!r}): {n!r}," for m, f, n in names)
+    catalogue = "".join(_catalogue_entry(spec) for spec in MODELS)
     files["__init__.py"] = (
         '"""Generated model code. DO NOT EDIT: regenerate with `geoflap derive`.\n\n'
         f'Source: geoflap/model/derive/*.py, sha256 {source_hash()}\n"""\n\n'
         f"SOURCE_SHA256 = {source_hash()!r}\n\n"
         "#: (model, frame) -> module name in this package\n"
-        f"MODULES = {{\n{registry}\n}}\n"
+        f"MODULES = {{\n{registry}\n}}\n\n"
+        "#: model -> what the registry needs, emitted from geoflap/model/derive/specs.py\n"
+        f"CATALOGUE = {{\n{catalogue}}}\n"
     )
     return files
+
+
+def _catalogue_entry(spec) -> str:
+    frames = ", ".join(f"{f!r}: {module_name(spec, f)!r}" for f in spec.frames)
+    return (
+        f"    {spec.name!r}: {{\n"
+        f"        'description': {spec.description!r},\n"
+        f"        'shape_names': {tuple(spec.shape_names)!r},\n"
+        f"        'labels': {tuple(spec.labels)!r},\n"
+        f"        'frames': {{{frames}}},\n"
+        f"        'default_frame': {next(iter(spec.frames))!r},\n"
+        f"        'forward': {tuple(spec.forward)!r},\n"
+        f"        'n_links': {len(spec.links)},\n"
+        f"        'symmetric': {spec.symmetric!r},\n"
+        "    },\n"
+    )
 
 
 def write(out: Path = DEFAULT_OUT) -> list[Path]:

@@ -35,6 +35,8 @@ FLAPPER4 = ModelSpec(
         "link3": (LinkFrame(2), SE2),
     },
     points={"middle_joint": (JointFrame(1), sp.Matrix([0, 0]))},
+    forward=("middle", "y"),
+    symmetric=True,
 )
 
 CHAIN3 = ModelSpec(
@@ -46,6 +48,8 @@ CHAIN3 = ModelSpec(
     frames={"middle": (LinkFrame(1), SE2)},
     shape_names=("alpha1", "alpha2"),
     points={"middle_centre": (LinkFrame(1), sp.Matrix([0, 0]))},
+    forward=("middle", "x"),
+    labels=(r"$\alpha_1$", r"$\alpha_2$"),
 )
 
 MODELS = (FLAPPER4, CHAIN3)
