@@ -23,7 +23,7 @@ import numpy as np
 from _strokes import random_ellipses
 
 from geoflap.dynamics.efficiency import evaluate
-from geoflap.model.registry import get_model
+from geoflap.model.registry import GeneratedFrame, get_model
 
 
 def batched(strokes: np.ndarray, model="flapper4", workers: int = 1) -> np.ndarray:
@@ -69,8 +69,9 @@ def lambdified_model():
     gen = m.frame("middle").module
     module = types.SimpleNamespace(inertia_blocks=inertia_blocks_fn,
                                    inertia_blocks_d1=inertia_blocks_d1_fn,
-                                   POINTS=gen.POINTS, GROUP_ROWS=gen.GROUP_ROWS)
-    frame = dataclasses.replace(m.frame("middle"), module=module)
+                                   POINTS=gen.POINTS, GROUP_ROWS=gen.GROUP_ROWS,
+                                   N_LINKS=gen.N_LINKS)
+    frame = GeneratedFrame("middle", gen.GROUP_ROWS, module, m.shape_names)
     return dataclasses.replace(m, name="flapper4-lambdify",
                                frames={"middle": frame}, default_frame="middle")
 

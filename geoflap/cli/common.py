@@ -11,7 +11,7 @@ from typing import Any, NoReturn
 import click
 import numpy as np
 
-from geoflap.model.params import LinkParams
+from geoflap.model.params import PAPER, LinkParams
 from geoflap.model.registry import MODELS, get_model
 
 
@@ -24,7 +24,7 @@ def physical_options(func: Callable[..., Any]) -> Callable[..., Any]:
     """Add ``--model`` and the physical parameters; pass ``model`` and ``params``."""
 
     @click.option("--model", default="flapper4", show_default=True,
-                  type=click.Choice(sorted(MODELS)), help="swimmer model")
+                  help=f"swimmer: {', '.join(sorted(MODELS))} or a model file (.toml)")
     @click.option("--a", "a", default=1.0, show_default=True, help="semi-major axis a")
     @click.option("--b-over-a", default=0.1, show_default=True, help="aspect ratio b/a (< 1)")
     @click.option("--c", "c", default=0.0, show_default=True, help="joint gap beyond the tips")
@@ -37,9 +37,27 @@ def physical_options(func: Callable[..., Any]) -> Callable[..., Any]:
             params = LinkParams(a=a, b_over_a=b_over_a, c=c, rho_s=rho_s, rho_f=rho_f)
         except ValueError as exc:
             fail(str(exc))
-        return func(model=get_model(model), params=params, **kwargs)
+        try:
+            resolved = get_model(model)
+        except ValueError as exc:
+            fail(f"--model: {exc}")
+        if resolved.spec is not None and params != PAPER:
+            fail(f"--model {model}: the model file sets every link's a, b, c and density; edit "
+                 f"the file instead of passing --a, --b-over-a, --c, --rho-s, --rho-f")
+        return func(model=resolved, params=params, **kwargs)
 
     return wrapper
+
+
+def parse_numbers(text: str, option: str, count: int) -> np.ndarray:
+    """``count`` finite numbers ``'v1,...,vn'`` given to ``option``."""
+    try:
+        values = [float(v) for v in text.split(",")]
+    except ValueError:
+        fail(f"{option} takes {count} comma-separated numbers, got {text!r}")
+    if len(values) != count or not all(np.isfinite(values)):
+        fail(f"{option} takes {count} finite comma-separated numbers, got {text!r}")
+    return np.array(values)
 
 
 def parse_pair(text: str, option: str) -> np.ndarray:

@@ -11,7 +11,13 @@ from typing import Any
 import click
 import numpy as np
 
-from geoflap.cli.common import fail, load_stroke, parse_pair, physical_options, polygon_option
+from geoflap.cli.common import (
+    fail,
+    load_stroke,
+    parse_numbers,
+    physical_options,
+    polygon_option,
+)
 
 
 @click.command()
@@ -20,8 +26,26 @@ from geoflap.cli.common import fail, load_stroke, parse_pair, physical_options, 
               help="generated-code folder (default geoflap/_generated)")
 @click.option("--latex", type=click.Path(path_type=Path), default=None,
               help="write the derived expressions as a LaTeX document instead")
-def derive(check: bool, out: Path | None, latex: Path | None) -> None:
+@click.option("--model", "model_file", type=click.Path(path_type=Path), default=None,
+              help="a model file (.toml): derive it into the cache (with --latex: typeset it)")
+def derive(check: bool, out: Path | None, latex: Path | None, model_file: Path | None) -> None:
     """Regenerate the NumPy model code from the SymPy derivations."""
+    if model_file is not None:
+        from geoflap.io import atomic_write
+        from geoflap.model.derive.fourier import latex_document
+        from geoflap.model.registry import get_model
+
+        try:
+            m = get_model(str(model_file))
+        except ValueError as exc:
+            fail(f"--model: {exc}")
+        if latex is not None:
+            atomic_write(latex, latex_document(m.spec))
+            click.echo(f"wrote {latex}")
+        else:
+            click.echo(f"{m.name}: {m.n_links} links, shape {', '.join(m.shape_names)}, "
+                       f"frame {m.default_frame}; derived code in {m.frame().module.__file__}")
+        return
     from geoflap.model.derive.generate import DEFAULT_OUT, run
 
     sys.exit(run(check=check, out=out or DEFAULT_OUT, latex=latex))
@@ -29,7 +53,8 @@ def derive(check: bool, out: Path | None, latex: Path | None) -> None:
 
 @click.command()
 @physical_options
-@click.option("--frame", default=None, help="body frame (default: the model's forward frame)")
+@click.option("--frame", default=None, help="body frame (default: the model's forward frame; "
+              "model files: link:K or joint:K)")
 @click.option("--row", default=None, help="group row to map (x, y or beta; default forward)")
 @click.option("--polygon", default="diamond", show_default=True,
               help="admissible polygon: diamond, diamond:R, thin, box:..., vertices:...")
@@ -54,15 +79,16 @@ def curvature(model, params, frame, row, polygon, grid, out) -> None:
 
 @click.command()
 @physical_options
-@click.option("--frame", default=None, help="body frame (flapper4: middle, middle-se2, link3)")
-@click.option("--at", "at", required=True, help="shape 'T1,T2' in radians")
+@click.option("--frame", default=None, help="body frame (flapper4: middle, middle-se2, link3; "
+              "model files: link:K or joint:K)")
+@click.option("--at", "at", required=True, help="shape 'T1,T2' (or 'q1,...,qn') in radians")
 @click.option("--json", "as_json", is_flag=True, help="print one JSON object")
 def connection(model, params, frame, at, as_json) -> None:
     """Print A, dA, DA and M at one shape."""
-    from geoflap.geometry.local_connection import exterior_derivative, total_curvature
+    from geoflap.geometry.local_connection import curvature_components
     from geoflap.geometry.reduction import reduce
 
-    theta = parse_pair(at, "--at")
+    theta = parse_numbers(at, "--at", model.n_shape)
     try:
         fr = model.frame(frame)
     except ValueError as exc:
@@ -74,11 +100,11 @@ def connection(model, params, frame, at, as_json) -> None:
         "rows": list(fr.rows),
         "theta": theta.tolist(),
         "A": red.A.tolist(),
-        "dA": exterior_derivative(model, theta, params, fr).tolist(),
+        "dA": _plane(curvature_components(model, theta, params, fr, bracket=False)),
         "M": red.M.tolist(),
     }
     if not fr.group.commutative:
-        out["DA"] = total_curvature(model, theta, params, fr).tolist()
+        out["DA"] = _plane(curvature_components(model, theta, params, fr))
     if as_json:
         click.echo(json.dumps(out))
         return
@@ -86,6 +112,13 @@ def connection(model, params, frame, at, as_json) -> None:
     for key in ("A", "dA", "DA", "M"):
         if key in out:
             click.echo(f"{key:>3} = {np.array2string(np.asarray(out[key]), precision=10)}")
+
+
+def _plane(components: np.ndarray) -> list:
+    """``(k,)`` for two shape variables; else the components ``[i][j]`` (i < j of (n, n, k))."""
+    if components.shape[-2] == 2:
+        return components[0, 1].tolist()
+    return components.tolist()
 
 
 

@@ -12,7 +12,9 @@ A second use (another file, other link parameters, another shape map) only impor
 
     I(s) = Re sum_k Z_k exp(i (W_k . s + o_k)),   Z = T^T (C - i S) T,   T = diag(I_3, P)
 
-and a derivative ``d/ds_a`` multiplies term ``k`` by ``i W_ka`` (exact to any order).
+and a derivative ``d/ds_a`` multiplies term ``k`` by ``i W_ka`` (exact to any order); each
+order is one real matrix product of ``[cos, sin]`` of the ``K`` angles with coefficients
+computed once per set of link parameters.
 """
 
 from __future__ import annotations
@@ -118,20 +120,27 @@ class ChainFrame:
     def __repr__(self) -> str:
         return f"ChainFrame({self.name!r}, {self.n_links} links, {self.n} shape variables)"
 
-    def _coefficients(self, params: ChainParams) -> np.ndarray:
-        key = params.symbols()
-        Z = self._coeff_cache.get(key)
-        if Z is None:
-            J, m1, m2, l = (np.array(v) for v in zip(*key, strict=True))
+    def _coefficients(self, params: ChainParams, order: int) -> np.ndarray:
+        """Real ``(2K, n^order * d * d)``: ``[Re; -Im]`` of ``(i W)^order Z``, so that the
+        order-``order`` derivative is ``[cos(angle), sin(angle)] @ this``."""
+        key = (params.symbols(), order)
+        R = self._coeff_cache.get(key)
+        if R is None:
+            J, m1, m2, l = (np.array(v) for v in zip(*key[0], strict=True))
             C, S = self.module.coefficients(J, m1, m2, l)
             Z = np.einsum("ia,kij,jb->kab", self._T, C - 1j * S, self._T)  # (K, 3+n, 3+n)
             keep = [r for r in range(3) if ("x", "y", "beta")[r] in self.group.rows]
             idx = keep + list(range(3, 3 + self.n))
-            Z = np.ascontiguousarray(Z[:, idx][:, :, idx])
-            if len(self._coeff_cache) > 16:
+            Z = Z[:, idx][:, :, idx]
+            iW = 1j * self._W
+            for _ in range(order):  # a new derivative axis before the ones already there
+                Z = iW.reshape(iW.shape + (1,) * (Z.ndim - 1)) * Z[:, None]
+            flat = Z.reshape(Z.shape[0], -1)
+            R = np.ascontiguousarray(np.concatenate([flat.real, -flat.imag], axis=0))
+            if len(self._coeff_cache) > 64:
                 self._coeff_cache.clear()
-            self._coeff_cache[key] = Z
-        return Z
+            self._coeff_cache[key] = R
+        return R
 
     def _check(self, theta: np.ndarray) -> np.ndarray:
         th = np.asarray(theta, dtype=float)
@@ -140,29 +149,29 @@ class ChainFrame:
                              f"{self.n} ({', '.join(self.shape_names)}), got shape {th.shape}")
         return th
 
-    def full_inertia(self, theta: np.ndarray, params: ChainParams, order: int = 0) -> np.ndarray:
+    def _basis(self, th: np.ndarray) -> np.ndarray:
+        angle = th @ self._W.T + self._o  # (..., K)
+        return np.concatenate([np.cos(angle), np.sin(angle)], axis=-1)
+
+    def full_inertia(self, theta: np.ndarray, params: ChainParams, order: int = 0,
+                     basis: np.ndarray | None = None) -> np.ndarray:
         """``[[I_loc, I_cpl], [I_cpl^T, I_shp]]`` (..., n^order..., k+n, k+n)."""
+        if order not in (0, 1, 2, 3):
+            raise ValueError(f"derivative order must be 0..3, got {order!r}")
         th = self._check(theta)
-        Z = self._coefficients(params)
-        E = np.exp(1j * (th @ self._W.T + self._o))  # (..., K)
-        iW = 1j * self._W
-        if order == 0:
-            return np.einsum("...k,kab->...ab", E, Z).real
-        if order == 1:
-            return np.einsum("...k,ki,kab->...iab", E, iW, Z).real
-        if order == 2:
-            return np.einsum("...k,ki,kj,kab->...ijab", E, iW, iW, Z, optimize=True).real
-        if order == 3:
-            EW = np.einsum("...k,ki,kj,kl->...ijlk", E, iW, iW, iW)
-            return np.einsum("...k,kab->...ab", EW, Z).real
-        raise ValueError(f"derivative order must be 0..3, got {order!r}")
+        B = self._basis(th) if basis is None else basis
+        d = self.group.k + self.n
+        out = B @ self._coefficients(params, order)
+        return out.reshape(th.shape[:-1] + (self.n,) * order + (d, d))
 
     def inertia_blocks(self, theta: np.ndarray, params: ChainParams,
                        orders: tuple[int, ...] = (0,)) -> tuple[tuple[np.ndarray, ...], ...]:
         k = self.group.k
+        th = self._check(theta)
+        B = self._basis(th)
         out = []
         for order in orders:
-            F = self.full_inertia(theta, params, order)
+            F = self.full_inertia(th, params, order, basis=B)
             out.append((F[..., :k, :k], F[..., :k, k:], F[..., k:, k:]))
         return tuple(out)
 

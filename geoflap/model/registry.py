@@ -39,15 +39,21 @@ _SINGLE = ("inertia_blocks", "inertia_blocks_d1", "inertia_blocks_d2", "inertia_
 
 class GeneratedFrame:
     """A frame of a shipped model, backed by its generated module (two shape variables,
-    identical links, arguments ``theta1, theta2, J, m1, m2, l``)."""
+    identical links, arguments ``theta1, theta2, J, m1, m2, l``).
 
-    def __init__(self, name: str, module: ModuleType, shape_names: tuple[str, ...]) -> None:
+    ``rows``: the group rows; ``module``: any object with the generated functions
+    (``inertia_blocks``, ``inertia_blocks_d1`` .. ``_d3``; optionally the fused passes,
+    ``link_poses``, ``point_<name>``, ``connection``) and ``POINTS``.
+    """
+
+    def __init__(self, name: str, rows: tuple[str, ...], module: ModuleType | Any,
+                 shape_names: tuple[str, ...] = ("theta1", "theta2")) -> None:
         self.name = name
         self.module = module
-        self.group = Group(tuple(module.GROUP_ROWS))
+        self.group = Group(tuple(rows))
         self.shape_names = tuple(shape_names)
-        self.n_links = int(module.N_LINKS)
-        self.points = tuple(module.POINTS)
+        self.n_links = int(getattr(module, "N_LINKS", 0))
+        self.points = tuple(getattr(module, "POINTS", ()))
 
     @property
     def rows(self) -> tuple[str, ...]:
@@ -110,8 +116,8 @@ class GeneratedFrame:
         return lambda theta, params: fn(*self._args(theta, params))
 
 
-#: Kept for old imports: the type of a model's frames.
-Frame = ModelFrame
+#: The old name of :class:`GeneratedFrame` (``Frame(name, rows, module)``).
+Frame = GeneratedFrame
 
 
 @dataclass(frozen=True, eq=False)
@@ -204,7 +210,8 @@ def _build_shipped(name: str) -> Model:
     frames: dict[str, ModelFrame] = {}
     for frame, module_name in entry["frames"].items():
         module = importlib.import_module(f"geoflap.model._generated.{module_name}")
-        frames[frame] = GeneratedFrame(frame, module, tuple(entry["shape_names"]))
+        frames[frame] = GeneratedFrame(frame, tuple(module.GROUP_ROWS), module,
+                                       tuple(entry["shape_names"]))
     return Model(name, entry["description"], tuple(entry["shape_names"]), frames,
                  entry["default_frame"], tuple(entry["forward"]), entry["n_links"],
                  entry["symmetric"], tuple(entry["labels"]))

@@ -282,3 +282,35 @@ def test_file_model_refuses_other_identical_link_params(chain5):
     with pytest.raises(ValueError, match="sets its 5 links"):
         reduce(chain5, np.zeros(4), LinkParams(a=2.0))
     assert np.array_equal(reduce(chain5, np.zeros(4), PAPER).M, reduce(chain5, np.zeros(4)).M)
+
+
+def test_cli_takes_a_model_file_and_a_frame(flapper_file):
+    import json
+
+    from click.testing import CliRunner
+
+    from geoflap.cli.main import main
+
+    run = CliRunner().invoke(main, ["connection", "--model", str(flapper_file), "--at", "0.3,0.9",
+                                    "--frame", "link:3", "--json"])
+    assert run.exit_code == 0, run.output
+    out = json.loads(run.output)
+    assert out["frame"] == "link:3" and out["rows"] == ["x", "y", "beta"]
+    expected = connection("flapper4", np.array([0.3, 0.9]), frame="link3")
+    assert np.abs(np.array(out["A"]) - expected).max() < 1e-13
+    bad = CliRunner().invoke(main, ["connection", "--model", str(flapper_file), "--at", "0.3,0.9",
+                                    "--frame", "joint:9"])
+    assert bad.exit_code == 2 and "joint index must be in 1..3" in bad.output
+
+
+def test_the_documented_model_file_parses():
+    """The full example of docs/models.md is a valid model file."""
+    import re
+    import tomllib
+    from pathlib import Path
+
+    text = (Path(__file__).parents[2] / "docs" / "models.md").read_text()
+    block = re.search(r"```toml\n(.*?)```", text, re.S).group(1)
+    spec = parse_spec(tomllib.loads(block))
+    assert spec.n_links == 5 and spec.n_shape == 4 and spec.frame == "link:3"
+    assert spec.links[2].density == 2.0 and spec.links[1].c == 0.05

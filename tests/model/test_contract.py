@@ -51,7 +51,7 @@ def test_every_frame_satisfies_the_contract(user_model):
     for model in (*MODELS.values(), user_model):
         for fr in model.frames.values():
             assert isinstance(fr, ModelFrame)
-            th = np.array([[0.3, -0.4], [0.1, 0.2]])
+            th = np.linspace(-0.4, 0.3, 2 * model.n_shape).reshape(2, model.n_shape)
             p = model.resolve_params(PAPER)
             out = fr.inertia_blocks(th, p, (0, 1, 2, 3))
             k, n = fr.group.k, model.n_shape

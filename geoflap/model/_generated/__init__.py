@@ -1,9 +1,9 @@
 """Generated model code. DO NOT EDIT: regenerate with `geoflap derive`.
 
-Source: geoflap/model/derive/*.py, sha256 9c30bb5f92a55d866ebb4feafc80adf2495b05272ab54db03aee32c11617804a
+Source: geoflap/model/derive/*.py, sha256 29f1b5946d7bdf9af63ebd17a4c242e452bfd7ffe0f5ad40dbeb51b9c43e80a1
 """
 
-SOURCE_SHA256 = '9c30bb5f92a55d866ebb4feafc80adf2495b05272ab54db03aee32c11617804a'
+SOURCE_SHA256 = '29f1b5946d7bdf9af63ebd17a4c242e452bfd7ffe0f5ad40dbeb51b9c43e80a1'
 
 #: (model, frame) -> module name in this package
 MODULES = {

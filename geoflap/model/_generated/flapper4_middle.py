@@ -3,7 +3,7 @@
 DO NOT EDIT. Regenerate with `geoflap derive`; `geoflap derive --check` fails when
 this file is stale.
 
-Source: geoflap/model/derive/*.py, sha256 9c30bb5f92a55d866ebb4feafc80adf2495b05272ab54db03aee32c11617804a
+Source: geoflap/model/derive/*.py, sha256 29f1b5946d7bdf9af63ebd17a4c242e452bfd7ffe0f5ad40dbeb51b9c43e80a1
 Group rows: y; shape variables: theta1, theta2 (arguments theta1, theta2).
 Inertia blocks are polynomials in c1, s1 = cos, sin(theta1) and c2, s2 = cos, sin(theta2/2).
 """
@@ -15,7 +15,7 @@ FRAME = 'middle'
 GROUP_ROWS = ('y',)
 N_LINKS = 4
 POINTS = ('middle_joint',)
-SOURCE_SHA256 = '9c30bb5f92a55d866ebb4feafc80adf2495b05272ab54db03aee32c11617804a'
+SOURCE_SHA256 = '29f1b5946d7bdf9af63ebd17a4c242e452bfd7ffe0f5ad40dbeb51b9c43e80a1'
 
 
 def _as_arrays(*args):
