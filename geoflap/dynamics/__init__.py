@@ -12,6 +12,7 @@ from geoflap.dynamics.displacement import (
     displacement_polygon,
     holonomy,
     net_displacement,
+    net_motion,
 )
 from geoflap.dynamics.efficiency import Efficiency, evaluate, net_rotation
 from geoflap.dynamics.simulation import Trajectory, simulate
@@ -27,5 +28,5 @@ __all__ = [
     'BodyPath', 'Efficiency', 'Holonomy', 'Trajectory', 'body_path', 'body_velocity',
     'christoffel', 'discrete_torques', 'displacement_area', 'displacement_line',
     'displacement_polygon', 'energy_cost', 'evaluate', 'holonomy', 'net_displacement',
-    'net_rotation', 'simulate', 'torque_effort', 'torques',
+    'net_motion', 'net_rotation', 'simulate', 'torque_effort', 'torques',
 ]
