@@ -202,9 +202,37 @@ class ChainFrame:
         return None
 
 
-def chain_frame(spec: ChainSpec, frame: str) -> ChainFrame:
-    """The frame ``link:K`` / ``joint:K`` of the chain ``spec``."""
+def chain_frame(spec: ChainSpec, frame: str, rows: tuple[str, ...] = SE2.rows) -> ChainFrame:
+    """The frame ``link:K`` / ``joint:K`` of the chain ``spec``, keeping the group ``rows``.
+
+    A 1-D translation group (``rows = ("y",)``) is the exact reduction of a body that is
+    symmetric about the frame's ``y`` axis at every shape (the flapper in its middle-joint
+    frame): then the dropped rows of ``A`` and the locked inertia's coupling to them vanish
+    identically. That is checked at random shapes; an asymmetric body is refused.
+    """
     kind, index = parse_frame(frame, spec.n_links)
     name = f"{kind}:{index}"
-    return ChainFrame(name, _load(spec.n_links, kind, index), np.array(spec.joint_matrix()),
-                      np.array(spec.joint_offsets()), spec.variables)
+    args = (name, _load(spec.n_links, kind, index), np.array(spec.joint_matrix()),
+            np.array(spec.joint_offsets()), spec.variables)
+    full = ChainFrame(*args)
+    if tuple(rows) == SE2.rows:
+        return full
+    _check_symmetric(full, spec, tuple(rows))
+    return ChainFrame(*args, group=Group(tuple(rows)))
+
+
+def _check_symmetric(full: ChainFrame, spec: ChainSpec, rows: tuple[str, ...]) -> None:
+    keep = [SE2.rows.index(r) for r in rows]
+    drop = [i for i in range(3) if i not in keep]
+    s = np.random.default_rng(0).uniform(-1.0, 1.0, (16, full.n))
+    ((loc, cpl, _),) = full.inertia_blocks(s, spec.params())
+    A = np.linalg.solve(loc, cpl)
+    scale = max(float(np.abs(A).max()), 1e-300)
+    coupling = float(np.abs(loc[:, keep][:, :, drop]).max()) / float(np.abs(loc).max())
+    worst = float(np.abs(A[:, drop]).max())
+    if worst > 1e-10 * scale or coupling > 1e-10:
+        raise ValueError(f"frame.rows {list(rows)} keeps only a translation, which is exact only "
+                         f"for a body symmetric about that axis at every shape; this chain in "
+                         f"frame {full.name} is not (its connection has rows "
+                         f"{[SE2.rows[i] for i in drop]} up to {worst:.3g}); use rows = "
+                         f"['x', 'y', 'beta']")

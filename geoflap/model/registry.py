@@ -254,7 +254,7 @@ def model_from_spec(spec: ChainSpec, register: bool = True) -> Model:
     old = MODELS.get(spec.name)
     if old is not None and old.spec == spec:
         return old
-    frame = chain_frame(spec, spec.frame)
+    frame = chain_frame(spec, spec.frame, spec.rows)
     model = Model(
         name=spec.name,
         description=spec.description or f"chain of {spec.n_links} links (model file)",

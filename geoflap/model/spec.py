@@ -29,7 +29,7 @@ _FRAME = re.compile(r"^(link|joint):([0-9]+)$")
 TOP_KEYS = ("name", "description", "fluid_density", "links", "shape", "frame")
 LINK_KEYS = ("a", "b", "c", "density")
 SHAPE_KEYS = ("variables", "joints", "offsets", "labels")
-FRAME_KEYS = ("kind", "index", "forward")
+FRAME_KEYS = ("kind", "index", "forward", "rows")
 
 
 @dataclass(frozen=True)
@@ -74,6 +74,9 @@ class ChainSpec:
     fluid_density: float = 1.0
     description: str = ""
     labels: tuple[str, ...] = field(default=())
+    #: the group rows kept in the frame: all of SE(2), or ("y",) / ("x",) for the exact 1-D
+    #: reduction of a body symmetric about that axis at every shape (checked when built)
+    rows: tuple[str, ...] = ("x", "y", "beta")
 
     def __post_init__(self) -> None:
         if not isinstance(self.name, str) or not re.match(r"^[A-Za-z][A-Za-z0-9_.-]*$",
@@ -127,6 +130,14 @@ class ChainSpec:
         if self.forward not in ("x", "y"):
             raise ValueError(f"frame.forward must be 'x' or 'y' (the frame axis along which D "
                              f"is measured), got {self.forward!r}")
+        rows = tuple(self.rows)
+        if rows not in (("x", "y", "beta"), ("y",), ("x",)):
+            raise ValueError(f"frame.rows must be ['x', 'y', 'beta'] (SE(2)), ['y'] or ['x'] "
+                             f"(a translation along a symmetry axis), got {list(rows)}")
+        if self.forward not in rows:
+            raise ValueError(f"frame.forward {self.forward!r} must be one of frame.rows "
+                             f"{list(rows)}")
+        object.__setattr__(self, "rows", rows)
 
     @property
     def n_links(self) -> int:
@@ -166,7 +177,8 @@ class ChainSpec:
                 "links": [{"a": k.a, "b": k.b, "c": k.c, "density": k.density}
                           for k in self.links],
                 "shape": shape,
-                "frame": {"kind": kind, "index": int(index), "forward": self.forward}}
+                "frame": {"kind": kind, "index": int(index), "forward": self.forward,
+                          "rows": list(self.rows)}}
 
 
 def _label(name: str) -> str:
@@ -259,6 +271,7 @@ def parse_spec(data: dict[str, Any], default_name: str = "model") -> ChainSpec:
         fluid_density=data.get("fluid_density", 1.0),
         description=str(data.get("description", "")),
         labels=tuple(_seq(shape["labels"], "shape.labels")) if "labels" in shape else (),
+        rows=tuple(_seq(frame["rows"], "frame.rows")) if "rows" in frame else ("x", "y", "beta"),
     )
 
 

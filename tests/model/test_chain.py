@@ -314,3 +314,41 @@ def test_the_documented_model_file_parses():
     spec = parse_spec(tomllib.loads(block))
     assert spec.n_links == 5 and spec.n_shape == 4 and spec.frame == "link:3"
     assert spec.links[2].density == 2.0 and spec.links[1].c == 0.05
+
+
+@pytest.mark.slow
+def test_flapper_file_in_its_abelian_frame_has_the_shipped_optimum(flapper_file, tmp_path):
+    """With frame.rows = ["y"] the file is the shipped flapper's exact 1-D reduction: the same
+    numbers and the same optimal stroke."""
+    from geoflap.optimize.scp import Problem, optimize_stroke
+    from geoflap.stroke.stroke import Stroke
+
+    text = FLAPPER_TOML.replace('name = "flapper-file"', 'name = "flapper-y"').replace(
+        'forward = "y"', 'forward = "y"\nrows = ["y"]')
+    path = tmp_path / "flapper_y.toml"
+    path.write_text(text)
+    m = get_model(str(path))
+    fr = m.frame()
+    assert fr.group.rows == ("y",) and fr.group.commutative
+    th = np.random.default_rng(5).uniform(-1.2, 1.2, (20, 2))
+    r, r0 = reduce(m, th, order=3), reduce("flapper4", th, order=3)
+    for key in ("A", "M", "dA", "dM", "ddA", "ddM", "dddA", "dddM"):
+        assert np.abs(getattr(r, key) - getattr(r0, key)).max() < 1e-11, key
+    loop = ellipse_samples(0.5, 1.0, 0.6, 0.4, n=96, tilt=0.4)
+    e, e0 = evaluate(m, loop, 1.0), evaluate("flapper4", loop, 1.0)
+    assert e.D == pytest.approx(float(e0.D), rel=1e-12)
+    assert e.W == pytest.approx(float(e0.W), rel=1e-12)
+    start = Stroke.ellipse([0.3, 0.9], [0.6, 0.4], n=24)
+    a = optimize_stroke(Problem(model=m, objective="speed"), start, max_iter=60)
+    b = optimize_stroke(Problem(model="flapper4", objective="speed"), start, max_iter=60)
+    assert a.status == b.status and a.iterations == b.iterations
+    assert a.value == pytest.approx(b.value, rel=1e-9)
+    assert np.abs(a.stroke.samples - b.stroke.samples).max() < 1e-7
+
+
+def test_translation_frame_of_an_asymmetric_chain_is_refused():
+    spec = ChainSpec(name="lopsided", links=(Link(1.0, 0.1), Link(0.5, 0.1), Link(1.0, 0.1),
+                                             Link(1.0, 0.1)),
+                     joints=((1, 0), (0, 1), (1, 0)), frame="joint:2", forward="y", rows=("y",))
+    with pytest.raises(ValueError, match="symmetric about that axis"):
+        model_from_spec(spec, register=False)
