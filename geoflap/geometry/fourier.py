@@ -43,13 +43,23 @@ def interpolate(
     samples = np.asarray(samples, dtype=float)
     coef, _ = _spectrum(samples)
     m = np.arange(coef.shape[-2])
-    phase = np.exp(2j * np.pi * np.outer(np.asarray(times, dtype=float) / period, m))
-    # for even n the Nyquist bin of rfft is real, so Re(c exp(i pi n t/T)) = c cos(pi n t/T)
-    values = np.real(phase @ coef)
+    angle = 2 * np.pi * np.outer(np.asarray(times, dtype=float) / period, m)
+    cos, sin = np.cos(angle), np.sin(angle)
+    # for even n the Nyquist bin of rfft is real, so Re(c exp(i pi n t/T)) = c cos(pi n t/T).
+    # The batch axes go into the columns: one real matrix product for all loops (a broadcast
+    # matmul of a 2-D by a 3-D array would loop over the batch).
+    lead, (k, d) = coef.shape[:-2], coef.shape[-2:]
+    flat = np.moveaxis(coef, -2, 0).reshape(k, -1)  # (K, batch * d)
+    re, im = np.ascontiguousarray(flat.real), np.ascontiguousarray(flat.imag)
+
+    def back(x: np.ndarray) -> np.ndarray:
+        return np.moveaxis(x.reshape((x.shape[0],) + lead + (d,)), 0, -2)
+
+    values = back(cos @ re - sin @ im)
     if not derivative:
         return values
-    dphase = phase * (2j * np.pi * m / period)
-    deriv = np.real(dphase @ coef)
+    w = 2 * np.pi * m / period
+    deriv = back(-(sin * w) @ re - (cos * w) @ im)
     return values, deriv
 
 
