@@ -34,7 +34,7 @@ import numpy as np
 
 from geoflap.io import atomic_write
 from geoflap.model.group import SE2, Group
-from geoflap.model.params import ChainParams
+from geoflap.model.params import ChainParams, LinkParams
 from geoflap.model.spec import ChainSpec, parse_frame
 
 
@@ -120,10 +120,10 @@ class ChainFrame:
     def __repr__(self) -> str:
         return f"ChainFrame({self.name!r}, {self.n_links} links, {self.n} shape variables)"
 
-    def _coefficients(self, params: ChainParams, order: int) -> np.ndarray:
+    def _coefficients(self, params: ChainParams | LinkParams, order: int) -> np.ndarray:
         """Real ``(2K, n^order * d * d)``: ``[Re; -Im]`` of ``(i W)^order Z``, so that the
         order-``order`` derivative is ``[cos(angle), sin(angle)] @ this``."""
-        key = (params.symbols(), order)
+        key = (_per_link(params, self.n_links).symbols(), order)
         R = self._coeff_cache.get(key)
         if R is None:
             J, m1, m2, l = (np.array(v) for v in zip(*key[0], strict=True))
@@ -181,7 +181,7 @@ class ChainFrame:
 
     def link_poses(self, theta: np.ndarray, params: ChainParams) -> np.ndarray:
         th = self._check(theta)
-        l = np.array([link.l for link in params.links])
+        l = np.array([link.l for link in _per_link(params, self.n_links).links])
         re, im = self.module.position_coefficients(l)
         E = np.exp(1j * (th @ self._pW.T + self._po))  # (..., Kp)
         z = np.einsum("...k,ik->...i", E, re + 1j * im)
@@ -194,12 +194,22 @@ class ChainFrame:
                              f"{self.points}")
         j = int(name[5:]) - 1
         poses = self.link_poses(theta, params)
-        l = params.links[j].l
+        l = _per_link(params, self.n_links).links[j].l
         phi = poses[..., j, 0]
         return poses[..., j, 1:] + l * np.stack([np.cos(phi), np.sin(phi)], axis=-1)
 
     def closed_form(self, name: str) -> Callable[..., Any] | None:
         return None
+
+
+def _per_link(params: ChainParams | LinkParams, n: int) -> ChainParams:
+    """Per-link parameters; a :class:`LinkParams` stands for ``n`` identical links."""
+    if isinstance(params, LinkParams):
+        return ChainParams.identical(n, params)
+    if not isinstance(params, ChainParams) or params.n_links != n:
+        raise ValueError(f"a chain of {n} links needs ChainParams with {n} links or a "
+                         f"LinkParams (identical links), got {params!r}")
+    return params
 
 
 def chain_frame(spec: ChainSpec, frame: str, rows: tuple[str, ...] = SE2.rows) -> ChainFrame:

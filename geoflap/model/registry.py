@@ -16,6 +16,7 @@ shared and reads the model only through its frames (:class:`geoflap.model.contra
 
 from __future__ import annotations
 
+import functools
 import importlib
 import os
 from collections.abc import Callable
@@ -158,8 +159,9 @@ class Model:
             try:
                 fr = self.make_frame(key)
             except ValueError as exc:
-                raise ValueError(f"unknown frame {key!r} for model {self.name!r}: {exc}") \
-                    from None
+                raise ValueError(
+                    f"unknown frame {key!r} for model {self.name!r}; choose one of "
+                    f"{', '.join(repr(f) for f in self.frames)} or {exc}") from None
             self.frames.setdefault(fr.name, fr)
             return self.frames[fr.name]
         if key not in self.frames:
@@ -214,7 +216,20 @@ def _build_shipped(name: str) -> Model:
                                        tuple(entry["shape_names"]))
     return Model(name, entry["description"], tuple(entry["shape_names"]), frames,
                  entry["default_frame"], tuple(entry["forward"]), entry["n_links"],
-                 entry["symmetric"], tuple(entry["labels"]))
+                 entry["symmetric"], tuple(entry["labels"]),
+                 make_frame=functools.partial(_shipped_chain_frame, name))
+
+
+def _shipped_chain_frame(name: str, frame: str) -> ModelFrame:
+    """Any ``link:K`` / ``joint:K`` frame of a shipped model, derived on demand (its links are
+    identical, so the frame takes the model's :class:`LinkParams`)."""
+    from geoflap.model.chain import chain_frame
+    from geoflap.model.spec import Link
+
+    entry = CATALOGUE[name]
+    spec = ChainSpec(name=name, links=(Link(1.0, 0.1),) * entry["n_links"],
+                     variables=tuple(entry["shape_names"]), joints=entry["joints"])
+    return chain_frame(spec, frame)
 
 
 MODELS: dict[str, Model] = {name: _build_shipped(name) for name in CATALOGUE}

@@ -352,3 +352,21 @@ def test_translation_frame_of_an_asymmetric_chain_is_refused():
                      joints=((1, 0), (0, 1), (1, 0)), frame="joint:2", forward="y", rows=("y",))
     with pytest.raises(ValueError, match="symmetric about that axis"):
         model_from_spec(spec, register=False)
+
+
+def test_shipped_models_derive_link_and_joint_frames_on_demand():
+    """Every shipped model also has the frames link:K / joint:K (derived, identical links
+    with the given parameters); they agree with the generated frames."""
+    from geoflap.model import LinkParams
+
+    p = LinkParams(b_over_a=0.2, c=0.1, rho_s=1.5)
+    th = np.random.default_rng(4).uniform(-1.0, 1.0, (10, 2))
+    for model, derived, generated in (("flapper4", "joint:2", "middle-se2"),
+                                      ("flapper4", "link:3", "link3"),
+                                      ("chain3", "link:2", "middle")):
+        a = reduce(model, th, p, frame=derived, order=2)
+        b = reduce(model, th, p, frame=generated, order=2)
+        for key in ("A", "M", "dA", "ddM"):
+            assert np.abs(getattr(a, key) - getattr(b, key)).max() < 1e-11, (model, key)
+    with pytest.raises(ValueError, match="unknown frame 'joint:4'.*'middle'"):
+        get_model("flapper4").frame("joint:4")

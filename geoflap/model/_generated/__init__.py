@@ -1,9 +1,9 @@
 """Generated model code. DO NOT EDIT: regenerate with `geoflap derive`.
 
-Source: geoflap/model/derive/*.py, sha256 29f1b5946d7bdf9af63ebd17a4c242e452bfd7ffe0f5ad40dbeb51b9c43e80a1
+Source: geoflap/model/derive/*.py, sha256 0253853fc47e5868df79d849c00a3c6df9bc69608b71f1e136e5ad019e90e818
 """
 
-SOURCE_SHA256 = '29f1b5946d7bdf9af63ebd17a4c242e452bfd7ffe0f5ad40dbeb51b9c43e80a1'
+SOURCE_SHA256 = '0253853fc47e5868df79d849c00a3c6df9bc69608b71f1e136e5ad019e90e818'
 
 #: (model, frame) -> module name in this package
 MODULES = {
@@ -23,6 +23,7 @@ CATALOGUE = {
         'default_frame': 'middle',
         'forward': ('middle', 'y'),
         'n_links': 4,
+        'joints': ((1.0, 0.0), (0.0, 1.0), (1.0, 0.0)),
         'symmetric': True,
     },
     'chain3': {
@@ -33,6 +34,7 @@ CATALOGUE = {
         'default_frame': 'middle',
         'forward': ('middle', 'x'),
         'n_links': 3,
+        'joints': ((1.0, 0.0), (0.0, 1.0)),
         'symmetric': False,
     },
 }

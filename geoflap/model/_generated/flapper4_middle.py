@@ -3,7 +3,7 @@
 DO NOT EDIT. Regenerate with `geoflap derive`; `geoflap derive --check` fails when
 this file is stale.
 
-Source: geoflap/model/derive/*.py, sha256 29f1b5946d7bdf9af63ebd17a4c242e452bfd7ffe0f5ad40dbeb51b9c43e80a1
+Source: geoflap/model/derive/*.py, sha256 0253853fc47e5868df79d849c00a3c6df9bc69608b71f1e136e5ad019e90e818
 Group rows: y; shape variables: theta1, theta2 (arguments theta1, theta2).
 Inertia blocks are polynomials in c1, s1 = cos, sin(theta1) and c2, s2 = cos, sin(theta2/2).
 """
@@ -15,7 +15,7 @@ FRAME = 'middle'
 GROUP_ROWS = ('y',)
 N_LINKS = 4
 POINTS = ('middle_joint',)
-SOURCE_SHA256 = '29f1b5946d7bdf9af63ebd17a4c242e452bfd7ffe0f5ad40dbeb51b9c43e80a1'
+SOURCE_SHA256 = '0253853fc47e5868df79d849c00a3c6df9bc69608b71f1e136e5ad019e90e818'
 
 
 def _as_arrays(*args):

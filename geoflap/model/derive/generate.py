@@ -14,7 +14,7 @@ from pathlib import Path
 import sympy as sp
 
 from geoflap.io import atomic_write
-from geoflap.model.derive.chain import GROUP_ROWS, inertia_blocks
+from geoflap.model.derive.chain import GROUP_ROWS, THETA, inertia_blocks
 from geoflap.model.derive.emit import (
     C1,
     C2,
@@ -58,6 +58,8 @@ def generate() -> dict[str, str]:
 
 def _catalogue_entry(spec) -> str:
     frames = ", ".join(f"{f!r}: {module_name(spec, f)!r}" for f in spec.frames)
+    # q = P theta (the shipped shape maps are linear): P for the chain frames derived on demand
+    joints = tuple(tuple(float(sp.diff(q, t)) for t in THETA) for q in spec.joint_angles)
     return (
         f"    {spec.name!r}: {{\n"
         f"        'description': {spec.description!r},\n"
@@ -67,6 +69,7 @@ def _catalogue_entry(spec) -> str:
         f"        'default_frame': {next(iter(spec.frames))!r},\n"
         f"        'forward': {tuple(spec.forward)!r},\n"
         f"        'n_links': {len(spec.links)},\n"
+        f"        'joints': {joints!r},\n"
         f"        'symmetric': {spec.symmetric!r},\n"
         "    },\n"
     )
