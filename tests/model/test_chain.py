@@ -370,3 +370,18 @@ def test_shipped_models_derive_link_and_joint_frames_on_demand():
             assert np.abs(getattr(a, key) - getattr(b, key)).max() < 1e-11, (model, key)
     with pytest.raises(ValueError, match="unknown frame 'joint:4'.*'middle'"):
         get_model("flapper4").frame("joint:4")
+
+
+def test_free_motion_of_an_n_dimensional_chain_conserves_energy(chain5):
+    """The variational integrator in a 4-D shape space: unforced, the discrete energy stays
+    within O(h^2) of its start and the error falls at second order."""
+    from geoflap.dynamics.simulation import simulate
+
+    s0 = np.array([0.2, -0.3, 0.4, 0.1])
+    v0 = np.array([0.5, 0.2, -0.4, 0.3])
+    drift = []
+    for steps in (50, 100):
+        tr = simulate(chain5, s0, v0, 1.0, steps)
+        assert tr.shapes.shape == (steps + 1, 4) and tr.poses.shape == (steps + 1, 3)
+        drift.append(np.ptp(tr.energy) / tr.energy.mean())
+    assert drift[1] < drift[0] / 3 and drift[1] < 1e-3, drift
