@@ -88,7 +88,9 @@ def test_the_catalogue_is_emitted_from_the_specs():
         assert m.shape_names == tuple(spec.shape_names)
         assert m.forward == tuple(spec.forward)
         assert m.symmetric == spec.symmetric
-        assert tuple(m.frames) == tuple(spec.frames)
+        # the named frames first (frames derived on demand, link:K / joint:K, may follow)
+        assert tuple(m.frames)[:len(spec.frames)] == tuple(spec.frames)
+        assert m.default_frame == next(iter(spec.frames))
 
 
 def test_group_operations():
