@@ -143,6 +143,8 @@ class Model:
     params: LinkParams | ChainParams = PAPER
     spec: ChainSpec | None = None
     make_frame: Callable[[str], ModelFrame] | None = field(default=None, repr=False)
+    #: frames derived on demand by ``make_frame`` (kept apart: ``frames`` are the named ones)
+    derived: dict[str, ModelFrame] = field(default_factory=dict, repr=False)
 
     @property
     def n_shape(self) -> int:
@@ -156,14 +158,17 @@ class Model:
         """
         key = self.default_frame if name is None else name
         if key not in self.frames and self.make_frame is not None:
-            try:
-                fr = self.make_frame(key)
-            except ValueError as exc:
-                raise ValueError(
-                    f"unknown frame {key!r} for model {self.name!r}; choose one of "
-                    f"{', '.join(repr(f) for f in self.frames)} or {exc}") from None
-            self.frames.setdefault(fr.name, fr)
-            return self.frames[fr.name]
+            if key not in self.derived:
+                try:
+                    fr = self.make_frame(key)
+                except ValueError as exc:
+                    raise ValueError(
+                        f"unknown frame {key!r} for model {self.name!r}; choose one of "
+                        f"{', '.join(repr(f) for f in self.frames)} or {exc}") from None
+                if fr.name in self.frames:  # e.g. "link:03" names the file's own frame
+                    return self.frames[fr.name]
+                self.derived[key] = fr
+            return self.derived[key]
         if key not in self.frames:
             raise ValueError(
                 f"unknown frame {key!r} for model {self.name!r}; choose one of "
