@@ -108,13 +108,7 @@ def _abelian_integrands(fr, th: np.ndarray, vel0: np.ndarray, acc0: np.ndarray, 
     ``X' = sum_j v_j d_j X``; ``v^T d_i M v = v^T d_i S v - 2 (d_i P.v) u/Q + u^2 d_i Q/Q^2``;
     ``tau = M a + (dM/dt) v - 1/2 v^T dM v``, ``A.v = u/Q``, ``v^T M v = v^T S v - u^2/Q``.
     """
-    args = (th[..., 0], th[..., 1], *params.symbols())
-    both = getattr(fr.module, "inertia_blocks_with_d1", None)  # generated modules have it
-    if both is not None:
-        loc, cpl, shp, dloc, dcpl, dshp = both(*args)
-    else:
-        loc, cpl, shp = fr.module.inertia_blocks(*args)
-        dloc, dcpl, dshp = fr.module.inertia_blocks_d1(*args)
+    (loc, cpl, shp), (dloc, dcpl, dshp) = fr.inertia_blocks(th, params, (0, 1))
     Q = loc[..., 0, 0]
     P1, P2 = cpl[..., 0, 0], cpl[..., 0, 1]
     S11, S12, S22 = shp[..., 0, 0], shp[..., 0, 1], shp[..., 1, 1]
@@ -184,8 +178,8 @@ def _integrals(m: Model, th: np.ndarray, T: np.ndarray, params: LinkParams, rota
 
     def integrands(fine, vel, acc, index: np.ndarray) -> np.ndarray:
         Tb = T[index]
-        if fr.abelian:
-            g = _abelian_integrands(fr, fine, vel, acc, Tb, params)
+        if fr.group.commutative:
+            g = _abelian_integrands(fr, fine, vel, acc, Tb, m.resolve_params(params))
         else:
             g = _general_integrands(m, fr, row, fine, vel, acc, Tb, params)
         if rot_fr is None:
@@ -200,7 +194,7 @@ def _integrals(m: Model, th: np.ndarray, T: np.ndarray, params: LinkParams, rota
     cols = res.values
     if rot_fr is None:
         cols = np.concatenate([cols, np.full(cols.shape[:-1] + (1,), np.nan)], axis=-1)
-    if not fr.abelian:
+    if not fr.group.commutative:
         # D of an SE(2) frame is the holonomy's component, not the line integral
         cols[:, 0] = _holonomy_component(m, fr, row, th, params, rtol)
     return cols, res
