@@ -12,6 +12,7 @@ paper's objective has no finite minimiser.
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass, replace
 
 import numpy as np
@@ -40,8 +41,10 @@ def trace_frontier(
     distances: np.ndarray,
     nodes: int | None = None,
     max_iter: int = 150,
+    progress: Callable[[int, OptimizeResult], None] | None = None,
 ) -> Frontier:
-    """Continuation along ``distances`` (increasing ``|d|``), warm-started point to point."""
+    """Continuation along ``distances`` (increasing ``|d|``), warm-started point to point;
+    ``progress(k, result)`` is called after point ``k``."""
     d = np.asarray(distances, dtype=float)
     if d.ndim != 1 or d.size < 2 or np.any(d == 0) or not np.all(np.isfinite(d)):
         raise ValueError(f"distances must be at least two finite non-zero values, got {d}")
@@ -50,6 +53,8 @@ def trace_frontier(
         res = optimize_stroke(replace(problem, objective="distance", distance=float(target)),
                               stroke, nodes=nodes, max_iter=max_iter)
         results.append(res)
+        if progress is not None:
+            progress(len(results) - 1, res)
         stroke = res.stroke
     C = np.array([r.W if problem.cost == "torque" else r.E for r in results])
     ad = np.abs(np.array([r.D for r in results]))

@@ -7,6 +7,8 @@ so ``geoflap --help`` answers at once.
 
 from __future__ import annotations
 
+import warnings
+
 import click
 
 from geoflap.cli import analysis, figures, model, optimize, relax
@@ -15,7 +17,14 @@ from geoflap.cli import analysis, figures, model, optimize, relax
 @click.group()
 @click.version_option(package_name="geoflap")
 def main() -> None:
-    """Geometric mechanics of swimming in a perfect fluid (Ross 2006 and beyond)."""
+    """Geometric mechanics of swimming in a perfect fluid (Ross 2006 and beyond).
+
+    Exit codes: 0 done, 1 a result not to use (target missed, not converged, not finite),
+    2 bad input. Default outputs go to results/<command>/<settings>/ (see docs/cli.md).
+    """
+    # every number a command prints is checked (geoflap.cli.common.check_finite); NumPy's
+    # floating-point warnings on the way would only repeat the command's own message
+    warnings.filterwarnings("ignore", category=RuntimeWarning)
 
 
 main.add_command(model.derive)

@@ -3,15 +3,28 @@ a stroke."""
 
 from __future__ import annotations
 
-import json
+import math
 import sys
 from pathlib import Path
 from typing import Any
 
 import click
-import numpy as np
 
-from geoflap.cli.common import fail, load_stroke, parse_pair, physical_options, polygon_option
+from geoflap.cli.common import (
+    EXIT_FAILED,
+    FIGURE_SUFFIXES,
+    check_finite,
+    default_output,
+    echo_json,
+    extreme_inputs,
+    fail,
+    load_stroke,
+    output_path,
+    parse_pair,
+    physical_options,
+    polygon_option,
+    settings_key,
+)
 
 
 @click.command()
@@ -24,6 +37,10 @@ def derive(check: bool, out: Path | None, latex: Path | None) -> None:
     """Regenerate the NumPy model code from the SymPy derivations."""
     from geoflap.model.derive.generate import DEFAULT_OUT, run
 
+    if latex is not None:
+        output_path(latex, "--latex", suffixes=(".tex",))
+    if out is not None:
+        output_path(out, "--out", folder=True)
     sys.exit(run(check=check, out=out or DEFAULT_OUT, latex=latex))
 
 
@@ -34,17 +51,23 @@ def derive(check: bool, out: Path | None, latex: Path | None) -> None:
 @click.option("--polygon", default="diamond", show_default=True,
               help="admissible polygon: diamond, diamond:R, thin, box:..., vertices:...")
 @click.option("--grid", default=301, show_default=True, help="grid points per axis")
-@click.option("--out", type=click.Path(path_type=Path), default=Path("curvature.png"),
-              show_default=True, help="PNG to write (a PDF is written beside it)")
+@click.option("--out", type=click.Path(path_type=Path), default=None,
+              help="PNG to write (a PDF is written beside it)  [default: "
+                   "results/curvature/<settings>.png]")
 def curvature(model, params, frame, row, polygon, grid, out) -> None:
     """Write a PNG map of the curvature F over shape space."""
+    poly = polygon_option(polygon)
+    if grid < 11:
+        fail(f"--grid must be an integer >= 11 (grid points per axis), got {grid}")
+    out = output_path(default_output(out, "curvature", settings_key(
+        f"{model.name}-{frame or 'forward'}-{row or 'forward'}", params=params.__dict__,
+        polygon=poly.vertices, grid=grid), suffix=".png"), suffixes=FIGURE_SUFFIXES)
     import matplotlib.pyplot as plt
 
     from geoflap.plot.shape_space import curvature_map, save_figure
 
     try:
-        ax = curvature_map(model, params, frame=frame, row=row, polygon=polygon_option(polygon),
-                           n=grid)
+        ax = curvature_map(model, params, frame=frame, row=row, polygon=poly, n=grid)
     except ValueError as exc:
         fail(str(exc))
     paths = save_figure(ax.figure, out, pdf=True)
@@ -67,6 +90,8 @@ def connection(model, params, frame, at, as_json) -> None:
         fr = model.frame(frame)
     except ValueError as exc:
         fail(str(exc))
+    import numpy as np
+
     red = reduce(model, theta, params, fr)
     out: dict[str, Any] = {
         "model": model.name,
@@ -79,14 +104,32 @@ def connection(model, params, frame, at, as_json) -> None:
     }
     if not fr.abelian:
         out["DA"] = total_curvature(model, theta, params, fr).tolist()
+    cause = "the shape --at or the physical parameters are outside the model's range"
+    check_finite({f"{k}[{i}]": float(v) for k in ("A", "dA", "DA", "M") if k in out
+                  for i, v in enumerate(np.ravel(out[k]))}, cause)
     if as_json:
-        click.echo(json.dumps(out))
+        echo_json(out)
         return
     click.echo(f"{model.name}, frame {fr.name}, theta = {theta.tolist()}")
     for key in ("A", "dA", "DA", "M"):
         if key in out:
             click.echo(f"{key:>3} = {np.array2string(np.asarray(out[key]), precision=10)}")
 
+
+
+#: Magnitudes a printed number may take: inside the normal range of doubles with room to
+#: spare (below it a nonzero effort underflows to 0, above it to inf).
+_TINY, _HUGE = 1e-290, 1e290
+
+
+def _period_range(W1: float, E1: float) -> tuple[float, float]:
+    """The periods ``T`` at which ``W = W_1/T^3`` and ``E = E_1/T`` stay representable."""
+    lo, hi = 0.0, math.inf
+    if W1 > 0:
+        lo, hi = max(lo, (W1 / _HUGE) ** (1 / 3)), min(hi, (W1 / _TINY) ** (1 / 3))
+    if E1 > 0:
+        lo, hi = max(lo, E1 / _HUGE), min(hi, E1 / _TINY)
+    return lo, hi
 
 
 @click.command()
@@ -97,17 +140,28 @@ def connection(model, params, frame, at, as_json) -> None:
               help="stroke file (.csv or .json with theta1, theta2 and optional t)")
 @click.option("--period", type=float, default=None, help="period T (default 1 or the file's)")
 @click.option("--samples", default=256, show_default=True, help="samples for --ellipse")
+@click.option("--smooth", type=float, default=None, metavar="TOL",
+              help="remove the stroke file's harmonics below TOL rad (for noisy files)")
 @click.option("--polygon", default="diamond", show_default=True, help="admissible polygon")
 @click.option("--allow-outside", is_flag=True, help="evaluate strokes outside the polygon")
 @click.option("--json", "as_json", is_flag=True, help="print one JSON object")
-def evaluate(model, params, ellipse, stroke, period, samples, polygon, allow_outside,
+def evaluate(model, params, ellipse, stroke, period, samples, smooth, polygon, allow_outside,
              as_json) -> None:
     """Print D, W, delta, the net rotation and admissibility of one stroke."""
     from geoflap.dynamics.efficiency import evaluate as run
 
-    s = load_stroke(ellipse, stroke, period, samples)
+    s = load_stroke(ellipse, stroke, period, samples, smooth)
     poly = polygon_option(polygon)
     e = run(model, s.samples, s.period, params, poly)
+    if not e.admissible and not allow_outside:
+        try:
+            s.check_admissible(poly)
+        except ValueError as exc:
+            fail(f"{exc} (on the command line: --allow-outside)")
+    if e.degenerate:
+        fail(f"degenerate stroke: D = {float(e.D):.3g} is at rounding level for a loop of "
+             f"this size (a point, a reciprocal or a zero-area loop), so delta = W/|D| is "
+             f"undefined; W = {float(e.W):.6g}")
     out = {
         "model": model.name,
         "D": float(e.D),
@@ -121,17 +175,30 @@ def evaluate(model, params, ellipse, stroke, period, samples, polygon, allow_out
         "period": s.period,
         "samples": s.n,
     }
-    if not e.admissible and not allow_outside:
-        try:
-            s.check_admissible(poly)
-        except ValueError as exc:
-            raise click.ClickException(f"{exc} (on the command line: --allow-outside)") from None
-    if e.degenerate:
-        raise click.ClickException(
-            f"degenerate stroke: D = {float(e.D):.3g} (zero net displacement: a reciprocal or "
-            f"zero-area loop), so delta = W/|D| is undefined; W = {float(e.W):.6g}")
+    numbers = {k: v for k, v in out.items() if isinstance(v, float)}
+    far = extreme_inputs(params)
+    cause = (f"the physical parameters {far} are outside the range where double precision "
+             f"holds the results" if far else
+             "the stroke or the parameters are outside the model's range")
+    # W ~ T^-3 and E ~ T^-1 exactly: a period far from the stroke's time scale underflows
+    # or overflows them; name the range of T where they are representable
+    e1 = run(model, s.samples, 1.0, params, poly, rotation=False)
+    W1, E1 = float(e1.W), float(e1.E)
+    check_finite({"D": float(e1.D), "W at T = 1": W1, "E at T = 1": E1}, cause)
+    lo, hi = _period_range(W1, E1)
+    if not lo <= s.period <= hi:
+        fail(f"--period {s.period:g}: W = W_1/T^3 and E = E_1/T (W_1 = {W1:.6g}, E_1 = "
+             f"{E1:.6g} at T = 1) leave the range of double precision for this T; results "
+             f"are trustworthy for {lo:.3g} <= T <= {hi:.3g}", EXIT_FAILED)
+    check_finite(numbers, cause)
+    tiny = {k: v for k, v in numbers.items() if k in ("W", "E", "delta",
+            "energy_per_distance") and abs(v) < _TINY}
+    if tiny:
+        fail(f"the result underflows ({', '.join(f'{k} = {v:g}' for k, v in tiny.items())}): "
+             f"the inputs {far or '(stroke and parameters)'} are outside the range where "
+             f"double precision holds the results", EXIT_FAILED)
     if as_json:
-        click.echo(json.dumps(out))
+        echo_json(out)
         return
     click.echo(f"{model.name} stroke: {s.n} samples, period T = {s.period:g}")
     rows = [("D", "net displacement per stroke"), ("W", "torque effort integral |tau|^2 dt"),
@@ -140,5 +207,3 @@ def evaluate(model, params, ellipse, stroke, period, samples, polygon, allow_out
     for key, label in rows:
         click.echo(f"  {key:<13} {out[key]:>16.10g}   {label}")
     click.echo(f"  {'admissible':<13} {str(out['admissible']):>16}   inside {poly!r}")
-
-

@@ -9,15 +9,29 @@ resumes from them).
 
 from __future__ import annotations
 
-import json
 import math
 from pathlib import Path
 
 import click
 
-from geoflap.cli.common import fail, physical_options, polygon_option
-from geoflap.io import atomic_write
-from geoflap.optimize.scp import COSTS, OBJECTIVES, Problem
+from geoflap.cli.common import (
+    EXIT_FAILED,
+    default_output,
+    echo_json,
+    fail,
+    output_path,
+    physical_options,
+    polygon_option,
+    settings_key,
+    strict_json,
+)
+
+#: :data:`geoflap.optimize.scp.OBJECTIVES` and ``COSTS``, spelled here so that ``--help``
+#: imports no optimiser (the tests check that they agree).
+OBJECTIVES = ("paper", "speed", "distance")
+COSTS = ("torque", "energy")
+#: Relative miss of ``D0`` beyond which a distance run has not reached its target.
+DISTANCE_RTOL = 1e-3
 
 #: What ``value`` is, per objective and cost (``_1``: at period 1).
 _VALUE = {
@@ -35,7 +49,7 @@ def _at_least(value: int | None, option: str, low: int, what: str) -> None:
         fail(f"{option} must be an integer >= {low} ({what}), got {value}")
 
 
-def _problem(model, params, objective, cost, distance, speed, period, polygon) -> Problem:
+def _problem(model, params, objective, cost, distance, speed, period, polygon):
     if objective == "distance" and distance is None:
         fail("--objective distance needs --distance D0 (the distance per stroke to reach)")
     if objective != "distance" and distance is not None:
@@ -54,9 +68,29 @@ def _problem(model, params, objective, cost, distance, speed, period, polygon) -
         fail(f"--period must be > 0 (the duration of one stroke), got {period}")
     if distance is not None and distance == 0:
         fail("--distance must be non-zero (the signed distance per stroke D0), got 0")
+    if distance is not None:
+        _check_reach(model, params, polygon, distance, "--distance")
+    from geoflap.optimize.scp import Problem
+
     return Problem(model=model.name, params=params, objective=objective, cost=cost,
                    period=1.0 if period is None else period,
                    speed=1.0 if speed is None else speed, distance=distance, polygon=polygon)
+
+
+def _check_reach(model, params, polygon, distance: float, option: str) -> None:
+    """Refuse a target ``|D0|`` beyond what any loop winding once can reach
+    (:func:`geoflap.validate.displacement_bound`)."""
+    from geoflap.validate import displacement_bound
+
+    bound = displacement_bound(model, params, polygon)
+    if bound is None:
+        return
+    reach = bound[0] if distance > 0 else bound[1]
+    if abs(distance) > reach:
+        sign = "+" if distance > 0 else "-"
+        fail(f"{option} {distance:g} is out of reach: a loop winding once inside {polygon!r} "
+             f"moves at most |D| <= {reach:.4g} in the {sign} direction (the integral of "
+             f"the curvature F of that sign over the region); choose |D0| <= {reach:.4g}")
 
 
 @click.command()
@@ -92,8 +126,9 @@ def _problem(model, params, objective, cost, distance, speed, period, polygon) -
 @click.option("--polygon", default="diamond", show_default=True, help="admissible polygon")
 @click.option("--scheduler", default=None, metavar="ADDRESS",
               help="run on this Dask scheduler instead (pip install 'geoflap[dask]')")
-@click.option("--out", type=click.Path(path_type=Path), default=Path("results/optimize"),
-              show_default=True, help="output folder (a rerun resumes from it)")
+@click.option("--out", type=click.Path(path_type=Path), default=None,
+              help="output folder; a rerun resumes from it  [default: "
+                   "results/optimize/<objective>-<cost>-<settings>; none with --json]")
 @click.option("--progress/--no-progress", default=True, show_default=True,
               help="progress bar on stderr")
 @click.option("--json", "as_json", is_flag=True, help="print one JSON object")
@@ -102,7 +137,7 @@ def optimize(model, params, objective, cost, distance, speed, period, starts, se
              progress, as_json) -> None:
     """Multistart scan for the optimal stroke: optimise from random initial ellipses,
     cluster the local minima, write the best stroke and the ranked minima."""
-    from geoflap.optimize.multistart import minima_record, scan
+    from geoflap.optimize.multistart import scan
 
     _at_least(starts, "--starts", 1, "the number of initial ellipses")
     _at_least(nodes, "--nodes", 8, "time nodes per stroke")
@@ -114,10 +149,15 @@ def optimize(model, params, objective, cost, distance, speed, period, starts, se
     if scheduler is not None and workers is not None:
         fail("--workers sets the local process pool; with --scheduler the Dask cluster's "
               "workers run the scan: drop one of them")
-    if out.exists() and not out.is_dir():
-        fail(f"--out must be a folder, but {str(out)!r} is a file")
-    problem = _problem(model, params, objective, cost, distance, speed, period,
-                       polygon_option(polygon))
+    poly = polygon_option(polygon)
+    problem = _problem(model, params, objective, cost, distance, speed, period, poly)
+    key = settings_key(f"{objective}-{cost}-{model.name}", params=params.__dict__,
+                       period=problem.period, speed=problem.speed, distance=distance,
+                       polygon=poly.vertices, nodes=nodes, max_iter=max_iter, seed=seed,
+                       seeds=seeds_from, relax=[relax_grid, relax_mus])
+    out = default_output(out, "optimize", key, as_json=as_json)
+    if out is not None:
+        out = output_path(out, folder=True)
     initial = None
     if seeds_from == "relax":
         from geoflap.relax.seeding import seeds as relax_seeds
@@ -128,46 +168,85 @@ def optimize(model, params, objective, cost, distance, speed, period, starts, se
             initial = relax_seeds(model, problem.polygon, relax_grid, "metric", relax_mus,
                                   params, n=max(nodes, 64))
         except ValueError as exc:
-            raise click.ClickException(f"--seeds relax: {exc}") from None
+            fail(f"--seeds relax: {exc}", EXIT_FAILED)
         if not initial:
-            raise click.ClickException("--seeds relax: the relaxation gave no seed")
+            fail("--seeds relax: the relaxation gave no seed", EXIT_FAILED)
         starts = len(initial)
     try:
-        out.mkdir(parents=True, exist_ok=True)
         result = scan(problem, starts=starts, nodes=nodes, seed=seed, workers=workers,
                       out=out, scheduler=scheduler, progress=progress, max_iter=max_iter,
                       initial=initial)
     except (ValueError, ImportError, ConnectionError, OSError) as exc:
-        raise click.ClickException(str(exc)) from None
+        fail(str(exc), EXIT_FAILED)
     best = result.best
     if best is None:
         errors = "; ".join(f"start {r.index}: {r.error}" for r in result.failed[:3])
-        raise click.ClickException(f"every one of the {starts} starts failed ({errors})")
-    stroke_file = out / "best.json"
-    best.stroke.save(stroke_file)
-    minima_file = out / "minima.json"
-    atomic_write(minima_file, json.dumps(minima_record(result)) + "\n")
+        fail(f"every one of the {starts} starts failed ({errors})", EXIT_FAILED)
+    # report and save the forward-swimming orientation (D > 0) unless D0 < 0 was asked for:
+    # the reversed loop has the same W and |D|, hence the same ratio objective
+    stroke = best.stroke
+    if best.D < 0 and (distance is None or distance > 0):
+        stroke = stroke.reversed()
+    D = abs(best.D) if stroke is not best.stroke else best.D
+    from geoflap.optimize.scp import Status
+
+    finished = best.status in (Status.CONVERGED, Status.DEGENERATE)
+    missed = (objective == "distance"
+              and abs(best.D - distance) > DISTANCE_RTOL * abs(distance))
+    files = []
+    if out is not None:
+        from geoflap.io import atomic_write
+        from geoflap.optimize.multistart import minima_record
+
+        stroke_file = out / "best.json"
+        stroke.save(stroke_file)
+        minima_file = out / "minima.json"
+        atomic_write(minima_file, strict_json(_nulls(minima_record(result))) + "\n")
+        files = [str(stroke_file), str(minima_file), str(out / "starts") + "/"]
     summary = {
         "objective": objective, "value": float(best.value), "delta": float(best.delta),
-        "D": float(best.D), "W": float(best.W), "status": best.status.value,
-        "stroke_file": str(stroke_file),
+        "D": float(D), "W": float(best.W), "status": best.status.value,
+        "converged": finished and not missed, "target_D": distance,
+        "stroke_file": files[0] if files else None,
     }
+    verdict = None
+    if missed:
+        verdict = (f"the best result misses the target D0 = {distance:g}: D = {best.D:.6g} "
+                   f"({best.status.value}); do not use it as an optimum of this problem")
+    elif not finished:
+        verdict = (f"the best result did not converge ({best.status.value}); raise --max-iter "
+                   f"or --starts")
     if as_json:
-        click.echo(json.dumps(summary))
-        return
-    click.echo(f"{model.name}, objective {objective} ({_VALUE[objective, cost]}): "
-               f"{starts} starts ({result.computed} "
-               f"computed, {result.loaded} loaded, {len(result.failed)} failed), "
-               f"{len(result.minima)} minima, {result.seconds:.1f} s")
-    click.echo(f"best value {best.value:.10g}: delta = {best.delta:.10g}, D = {best.D:.10g}, "
-               f"W = {best.W:.10g}, T = {best.stroke.period:.6g}, status: {best.message}")
-    click.echo(f"  {'rank':>4} {'value':>16} {'D':>12} {'W':>14} {'starts':>6}  status")
-    for m in result.minima[:10]:
-        r = m.result
-        click.echo(f"  {m.rank:>4} {r.value:>16.10g} {r.D:>12.6g} {r.W:>14.6g} {m.count:>6}  "
-                   f"{r.message}")
-    if len(result.minima) > 10:
-        click.echo(f"  ... {len(result.minima) - 10} more in {minima_file}")
-    for r in result.failed:
-        click.echo(f"  start {r.index} failed: {r.error}")
-    click.echo(f"wrote {stroke_file}, {minima_file} and {out / 'starts'}/")
+        echo_json(_nulls(summary))
+    else:
+        click.echo(f"{model.name}, objective {objective} ({_VALUE[objective, cost]}): "
+                   f"{starts} starts ({result.computed} "
+                   f"computed, {result.loaded} loaded, {len(result.failed)} failed), "
+                   f"{len(result.minima)} minima, {result.seconds:.1f} s")
+        click.echo(f"best value {best.value:.10g}: delta = {best.delta:.10g}, D = {D:.10g}, "
+                   f"W = {best.W:.10g}, T = {stroke.period:.6g}, status: {best.message}")
+        click.echo(f"  {'rank':>4} {'value':>16} {'D':>12} {'W':>14} {'starts':>6}  status")
+        for m in result.minima[:10]:
+            r = m.result
+            click.echo(f"  {m.rank:>4} {r.value:>16.10g} {r.D:>12.6g} {r.W:>14.6g} "
+                       f"{m.count:>6}  {r.message}")
+        if len(result.minima) > 10:
+            click.echo(f"  ... {len(result.minima) - 10} more in {out / 'minima.json'}")
+        for r in result.failed:
+            click.echo(f"  start {r.index} failed: {r.error}")
+        if files:
+            click.echo(f"wrote {files[0]} (orientation D > 0), {files[1]} and {files[2]}")
+    if verdict is not None:
+        fail(verdict + (f" (written, marked, to {out})" if out is not None else ""),
+             EXIT_FAILED)
+
+
+def _nulls(obj):
+    """Non-finite numbers as ``null`` (a failed start's value is NaN: no number)."""
+    if isinstance(obj, float):
+        return obj if math.isfinite(obj) else None
+    if isinstance(obj, dict):
+        return {k: _nulls(v) for k, v in obj.items()}
+    if isinstance(obj, list | tuple):
+        return [_nulls(v) for v in obj]
+    return obj

@@ -1,25 +1,41 @@
 """``geoflap relax``: the convex relaxation's frontier (:mod:`geoflap.relax.program`), seeds
-(:mod:`geoflap.relax.seeding`) and certified bound (:mod:`geoflap.relax.bound`), registered on
-:data:`geoflap.cli.main.main`."""
+(:mod:`geoflap.relax.seeding`) and the bound on ``sup |D|/L`` (:mod:`geoflap.relax.bound`):
+*certified* only when its per-triangle bounds are rigorous (interval arithmetic) and the dual
+is verified, an *estimate* otherwise."""
 
 from __future__ import annotations
 
-import json
 import math
+import time
 from pathlib import Path
 
 import click
-import numpy as np
 
-from geoflap.cli.common import fail, physical_options, polygon_option
-from geoflap.relax.field import METRICS
-from geoflap.relax.program import SOLVERS
+from geoflap.cli.common import (
+    default_output,
+    echo_json,
+    fail,
+    output_path,
+    physical_options,
+    polygon_option,
+    settings_key,
+)
+
+#: :data:`geoflap.relax.field.METRICS` and :data:`geoflap.relax.program.SOLVERS`, spelled
+#: here so that ``--help`` imports no cvxpy (the tests check that they agree).
+METRICS = ("euclidean", "metric")
+SOLVERS = ("CLARABEL", "SCS")
+
+
+def _bound_word(bound) -> str:
+    return "certified" if bound.certified else "estimated"
 
 
 def _figure(front, bound, model, params, polygon, path: Path) -> list[Path]:
     """Left: the frontier ``|D|`` against length, with the lines of slope ``sup |D|/L``;
     right: the optimal regions (level 1/2) over the curvature map."""
     import matplotlib.pyplot as plt
+    import numpy as np
     from matplotlib import cm, colors
 
     from geoflap.plot.shape_space import curvature_map, save_figure
@@ -40,8 +56,10 @@ def _figure(front, bound, model, params, polygon, path: Path) -> list[Path]:
         longest = max(longest, float(L.max()))
     ell = np.array([0.0, longest])
     if bound is not None:
+        what = ("certified bound (interval arithmetic)" if bound.certified
+                else "estimated bound (sampled, not a proof)")
         ax_f.plot(ell, bound.ratio * ell, "k:", lw=1.0,
-                  label=rf"certified bound $|D| \leq {bound.ratio:.4f}\,L$")
+                  label=rf"{what} $|D| \leq {bound.ratio:.4f}\,L$")
         ax_f.plot(ell, bound.ratio_lower * ell, color="0.5", lw=0.8,
                   label=rf"best region $|D| = {bound.ratio_lower:.4f}\,L$")
     ax_f.set_xlabel(f"boundary length $L$ ({front.field.metric_kind})")
@@ -88,21 +106,20 @@ def _figure(front, bound, model, params, polygon, path: Path) -> list[Path]:
 @click.option("--mus", default=8, show_default=True, help="weights mu per direction")
 @click.option("--solver", default="CLARABEL", show_default=True, type=click.Choice(SOLVERS),
               help="conic solver (ships with cvxpy)")
-@click.option("--no-bound", is_flag=True, help="skip the certified bound (the dual program)")
+@click.option("--no-bound", is_flag=True, help="skip the bound on sup |D|/L (the dual program)")
 @click.option("--sampled", is_flag=True,
               help="per-triangle maxima of F and M by sampling (about 3x faster, an estimate) "
                    "instead of interval arithmetic (a proof, where the model has it)")
-@click.option("--out", type=click.Path(path_type=Path), default=Path("relax"),
-              show_default=True, help="folder for the figure and the seed strokes")
+@click.option("--out", type=click.Path(path_type=Path), default=None,
+              help="folder for the figure and the seed strokes  [default: "
+                   "results/relax/<settings>; none with --json]")
+@click.option("--quiet", is_flag=True, help="no progress messages on stderr")
 @click.option("--json", "as_json", is_flag=True, help="print one JSON object")
 def relax(model, params, polygon, grid, refine, metric, mus, solver, no_bound, sampled, out,
-          as_json) -> None:
+          quiet, as_json) -> None:
     """Frontier of the largest D at a given boundary length (convex relaxation), global
-    seeds for the stroke optimiser and a certified bound on sup |D|/L."""
-    from geoflap.relax.bound import certified_bound
-    from geoflap.relax.program import Relaxation
-    from geoflap.relax.seeding import extract_seed
-
+    seeds for the stroke optimiser and a bound on sup |D|/L (certified when proved by
+    interval arithmetic, estimated otherwise)."""
     poly = polygon_option(polygon)
     if grid < 5:
         fail(f"--grid must be >= 5, got {grid}")
@@ -110,39 +127,63 @@ def relax(model, params, polygon, grid, refine, metric, mus, solver, no_bound, s
         fail(f"--refine must be >= 0, got {refine}")
     if mus < 1:
         fail(f"--mus must be >= 1, got {mus}")
-    if out.exists() and not out.is_dir():
-        fail(f"--out {str(out)!r} exists and is not a folder")
-    out.mkdir(parents=True, exist_ok=True)
+    out = default_output(out, "relax", settings_key(
+        f"{model.name}-{metric}-g{grid}-r{refine}", params=params.__dict__,
+        polygon=poly.vertices, mus=mus, solver=solver, bound=not no_bound, sampled=sampled),
+        as_json=as_json)
+    if out is not None:
+        out = output_path(out, folder=True)
+    t0 = time.perf_counter()
+
+    def say(message: str) -> None:
+        if not quiet:
+            click.echo(f"[{time.perf_counter() - t0:6.1f} s] relax: {message}", err=True)
+
+    say(f"mesh (grid {grid}, {refine} grading rounds) and the cone programs")
+    from geoflap.relax.bound import certified_bound
+    from geoflap.relax.program import Relaxation
+    from geoflap.relax.seeding import extract_seed
+
     try:
         rel = Relaxation(model, poly, grid, metric, params, solver, refine=refine)
     except ValueError as exc:
         fail(str(exc))
-    front = rel.frontier(mus)
-    bound = None if no_bound else certified_bound(relaxation=rel,
-                                                  rigorous=False if sampled else None)
+    say(f"{rel.mesh.triangles.shape[0]} triangles; frontier, {mus} weights per direction")
+    front = rel.frontier(mus, progress=say)
+    bound = None
+    if not no_bound:
+        bound = certified_bound(relaxation=rel, rigorous=False if sampled else None,
+                                progress=say)
     seed_files = []
-    for k, region in enumerate(front.regions):
-        seed = extract_seed(region)
+    say("seed strokes from the optimal regions")
+    seeds = [(k, region, extract_seed(region)) for k, region in enumerate(front.regions)]
+    for k, region, seed in seeds:
         if seed is None:
             continue
-        tag = "p" if region.direction == 1 else "m"
-        path = out / f"seed_{tag}{k:02d}.json"
-        seed.stroke.save(path)
-        seed_files.append({"file": str(path), "mu": region.mu, "direction": region.direction,
-                           "D": seed.D, "length": seed.length, "D_region": seed.D_region})
-    figure = _figure(front, bound, model, params, poly, out / "relax.png")
-    if bound is not None and bound.optimum is not None:
-        best = out / "optimum.json"
-        bound.optimum.stroke.save(best)
+        entry = {"mu": region.mu, "direction": region.direction, "D": seed.D,
+                 "length": seed.length, "D_region": seed.D_region, "file": None}
+        if out is not None:
+            tag = "p" if region.direction == 1 else "m"
+            path = out / f"seed_{tag}{k:02d}.json"
+            seed.stroke.save(path)
+            entry["file"] = str(path)
+        seed_files.append(entry)
+    figure = []
+    if out is not None:
+        say("figure")
+        figure = _figure(front, bound, model, params, poly, out / "relax.png")
+        if bound is not None and bound.optimum is not None:
+            bound.optimum.stroke.save(out / "optimum.json")
     if as_json:
-        click.echo(json.dumps({
+        echo_json({
             "model": model.name, "metric": metric, "grid": grid, "refine": refine,
             "triangles": int(rel.mesh.triangles.shape[0]),
             "frontier": [p.as_dict() for p in front.points],
             "bound": None if bound is None else bound.as_dict(),
-            "seeds": seed_files,
+            "seeds": [{k: (None if isinstance(v, float) and not math.isfinite(v) else v)
+                       for k, v in e.items()} for e in seed_files],
             "figure": [str(p) for p in figure],
-        }))
+        })
         return
     click.echo(f"{model.name}, {metric} length, {poly!r}")
     click.echo(f"mesh: grid {grid}, {refine} grading rounds, {rel.mesh.triangles.shape[0]} "
@@ -155,17 +196,21 @@ def relax(model, params, polygon, grid, refine, metric, mus, solver, no_bound, s
             click.echo(f"  {d:+3d} {p.mu:9.5f} {p.D:10.5f} {p.length:10.5f} {ratio:8.5f}  "
                        f"{p.status.name}{mark}")
     if bound is not None:
-        click.echo(f"sup |D|/L over all strokes: certified <= {bound.ratio:.5f} "
-                   f"({'verified' if bound.verified else 'NOT verified'}; per-triangle "
-                   f"bounds {'by interval arithmetic' if bound.rigorous else 'sampled'}), "
-                   f"best region "
-                   f"{bound.ratio_lower:.5f}, its smoothed stroke {bound.optimum_ratio:.5f}")
+        how = ("per-triangle bounds by interval arithmetic" if bound.rigorous
+               else "per-triangle maxima sampled: an estimate, not a proof")
+        click.echo(f"sup |D|/L over all strokes: {_bound_word(bound)} <= {bound.ratio:.5f} "
+                   f"(dual {'verified' if bound.verified else 'NOT verified'}; {how}), "
+                   f"best region {bound.ratio_lower:.5f}"
+                   + (f", its smoothed stroke {bound.optimum_ratio:.5f}"
+                      if math.isfinite(bound.optimum_ratio) else ""))
         energy = ("E = integral thetadot^T M thetadot dt" if metric == "metric"
                   else "E = integral |thetadot|^2 dt")
         reach = (f"; the best stroke reaches {bound.optimum_speed_objective:.4f}"
                  if math.isfinite(bound.optimum_speed_objective) else "")
         click.echo(f"effort per distance at mean speed U = {bound.U:g} ({energy}): E/D >= "
-                   f"{bound.speed_objective:.4f} for every stroke{reach} "
+                   f"{bound.speed_objective:.4f} for every stroke"
+                   f"{'' if bound.certified else ' (estimated)'}{reach} "
                    f"(bound in {bound.seconds:.1f} s)")
-    click.echo(f"wrote {len(seed_files)} seed strokes to {out}/seed_*.json and "
-               + ", ".join(str(p) for p in figure))
+    if out is not None:
+        click.echo(f"wrote {len(seed_files)} seed strokes to {out}/seed_*.json and "
+                   + ", ".join(str(p) for p in figure))

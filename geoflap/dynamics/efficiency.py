@@ -192,8 +192,10 @@ def evaluate(
 
 
 def _finish(m, th, T, params, poly, D, W, E, rotation) -> Efficiency:
-    extent = np.ptp(th, axis=-2).max(axis=-1)
-    degenerate = np.abs(D) <= DEGENERATE_RTOL * np.maximum(extent, 1e-300) ** 2
+    # scale-aware: |D| against the loop's squared extent in units of the link length a, with
+    # the extent floored at sqrt(eps) (a point stroke's D is rounding, not displacement)
+    extent = np.maximum(np.ptp(th, axis=-2).max(axis=-1), np.sqrt(np.finfo(float).eps))
+    degenerate = np.abs(D) <= DEGENERATE_RTOL * params.a * extent**2
     absd = np.where(degenerate, 1.0, np.abs(D))
     delta = np.where(degenerate, np.inf, W / absd)
     e_per_d = np.where(degenerate, np.inf, E / absd)

@@ -165,6 +165,43 @@ def run_start(problem: Problem, samples: Any, nodes: int | None, max_iter: int) 
         return {"error": f"{type(exc).__name__}: {exc}"}
 
 
+def _die_with(parent: int) -> None:
+    """Initializer of the local worker processes: end this worker when ``parent`` ends.
+
+    However the parent ends (SIGTERM, SIGKILL, a crash), its workers must not linger (each
+    holds about 120 MB). On Linux ``prctl(PR_SET_PDEATHSIG, SIGKILL)`` kills the worker when
+    the process that forked it (the forkserver, itself ending with the parent) exits; on
+    every platform a daemon thread checks twice a second that ``parent`` is still alive and
+    ends the worker otherwise (or when the worker's own parent changed: it died).
+    """
+    import signal
+    import sys
+    import threading
+
+    if sys.platform.startswith("linux"):
+        import ctypes
+
+        try:
+            libc = ctypes.CDLL(None, use_errno=True)
+            libc.prctl(1, int(signal.SIGKILL), 0, 0, 0)  # PR_SET_PDEATHSIG = 1
+        except (OSError, AttributeError):  # pragma: no cover (no prctl: the thread remains)
+            pass
+
+    forker = os.getppid()  # the forkserver (or the parent itself): a change means it died
+
+    def watch() -> None:
+        while True:
+            try:
+                os.kill(parent, 0)
+            except (ProcessLookupError, PermissionError):  # gone (or its pid reused)
+                os._exit(1)
+            if os.getppid() != forker:
+                os._exit(1)
+            time.sleep(0.5)
+
+    threading.Thread(target=watch, name="geoflap-parent-watch", daemon=True).start()
+
+
 # ---------------------------------------------------------------------------- results
 @dataclass(frozen=True)
 class StartResult:
@@ -382,7 +419,8 @@ def _run_local(problem: Problem, todo: dict[int, Stroke], nodes: int, max_iter: 
 
     method = "forkserver" if "forkserver" in multiprocessing.get_all_start_methods() else "spawn"
     pool = ProcessPoolExecutor(max_workers=min(workers, len(todo)),
-                               mp_context=multiprocessing.get_context(method))
+                               mp_context=multiprocessing.get_context(method),
+                               initializer=_die_with, initargs=(os.getpid(),))
     try:
         futures = {pool.submit(run_start, problem, s.samples, nodes, max_iter): k
                    for k, s in todo.items()}

@@ -41,7 +41,7 @@ from matplotlib import animation
 from matplotlib import pyplot as plt
 from matplotlib.collections import LineCollection
 from matplotlib.lines import Line2D
-from matplotlib.patches import Ellipse, FancyArrowPatch
+from matplotlib.patches import Ellipse, FancyArrowPatch, Patch
 
 from geoflap.admissible.region import Polygon
 from geoflap.dynamics.displacement import body_path, net_displacement
@@ -57,6 +57,8 @@ __all__ = [
     "LabMotion",
     "animate",
     "body_link_poses",
+    "canonical_phase",
+    "forward_oriented",
     "displacement_curve",
     "lab_motion",
     "outer_tips",
@@ -235,10 +237,12 @@ def plot_stroke(
     """Fig. 4: the stroke over the curvature map of the model's forward frame.
 
     The loop is the stroke's trigonometric interpolant; ``ticks`` short segments across it
-    at ``t = k T/ticks`` (closely spaced where the stroke is slow); an arrow at ``t = 0.3 T``
-    shows the direction; a black dot marks ``theta(0)``. Shapes outside ``polygon`` (default
-    the paper's diamond) are shaded. ``zoom`` limits the axes to the loop and its
-    surroundings instead of the whole shape space.
+    at ``t = k T/ticks`` (closely spaced where the stroke is slow); arrowheads at ``t = T/8,
+    3T/8, 5T/8, 7T/8`` show the direction; a black dot marks ``theta(0)``. Shapes outside
+    ``polygon`` (default the paper's diamond) are shaded, shapes where two links overlap are
+    hatched, and the thin black contour is ``F = 0``, where the curvature changes sign.
+    ``zoom`` limits the axes to the loop and its surroundings instead of the whole shape
+    space.
     """
     m = get_model(model)
     stroke = _check_stroke(stroke)
@@ -264,27 +268,55 @@ def plot_stroke(
         half = 0.018 * span
         segs = np.stack([p - half * normal, p + half * normal], axis=1)
         ax.add_collection(LineCollection(segs, colors="k", linewidths=1.3, zorder=5))
-    ta = 0.3 * stroke.period
-    p0, p1 = stroke.evaluate(np.array([ta - 0.01 * stroke.period, ta + 0.01 * stroke.period]))
-    ax.add_patch(FancyArrowPatch(tuple(p0), tuple(p1), arrowstyle="-|>", mutation_scale=24,
-                                 color=_ARROW_COLOUR, lw=0, zorder=6))
+    # direction: arrowheads at four times along the loop (a single one is easily missed)
+    for frac in (0.125, 0.375, 0.625, 0.875):
+        ta = frac * stroke.period
+        p0, p1 = stroke.evaluate(np.array([ta - 0.01 * stroke.period,
+                                           ta + 0.01 * stroke.period]))
+        ax.add_patch(FancyArrowPatch(tuple(p0), tuple(p1), arrowstyle="-|>", mutation_scale=22,
+                                     color=_ARROW_COLOUR, lw=0, zorder=6))
     start = stroke.samples[0]
     ax.plot(start[0], start[1], "o", color="k", ms=7, mec="w", mew=1.0, zorder=7,
             label=r"start, $t = 0$")
+    collide = _collision_set(m, params, ax)
     D = float(net_displacement(m, stroke.samples, params))
     ax.set_title(f"{m.name}: stroke in shape space, $D = {D:.4g}\\,a$", fontsize=11)
     xl, yl = shape_labels(m)
     ax.set_xlabel(xl)
     ax.set_ylabel(yl)
-    ax.legend(handles=[
+    handles = [
         Line2D([], [], color="k", lw=1.8,
                label=f"stroke, ticks every $T/{ticks}$" if ticks else "stroke"),
         Line2D([], [], ls="none", marker=r"$\rightarrow$", color=_ARROW_COLOUR, ms=14,
-               label="direction"),
+               label="direction of motion"),
         Line2D([], [], ls="none", marker="o", color="k", mec="w", ms=7,
                label=r"start, $t = 0$"),
-    ], loc="best", fontsize=9, framealpha=0.9)
+        Line2D([], [], color="k", lw=0.6, label=r"$F = 0$: the curvature changes sign"),
+    ]
+    if collide:
+        handles.append(Patch(facecolor="none", edgecolor="0.25", hatch="////", lw=0.0,
+                             label="links overlap (collision)"))
+    ax.legend(handles=handles, loc="upper left", fontsize=8, framealpha=0.9)
     return ax
+
+
+def _collision_set(m: Model, params: LinkParams, ax: plt.Axes, n: int = 181) -> bool:
+    """Hatch the shapes at which two links overlap (exact ellipse test) over the axes'
+    range; ``True`` when there are any."""
+    from geoflap.admissible.region import collision_free
+
+    (x0, x1), (y0, y1) = ax.get_xlim(), ax.get_ylim()
+    t1, t2 = np.linspace(x0, x1, n), np.linspace(y0, y1, n)
+    grid = np.stack(np.meshgrid(t1, t2, indexing="xy"), axis=-1)
+    hit = ~collision_free(m, params, grid)
+    if not hit.any():
+        return False
+    with plt.rc_context({"hatch.color": "0.25", "hatch.linewidth": 0.6}):
+        ax.contourf(t1, t2, hit.astype(float), levels=[0.5, 1.5], colors="none",
+                    hatches=["////"], zorder=2)
+        ax.contour(t1, t2, hit.astype(float), levels=[0.5], colors="0.25", linewidths=0.6,
+                   zorder=2)
+    return True
 
 
 # ---------------------------------------------------------------------------- Fig. 5
@@ -332,7 +364,8 @@ def plot_snapshots(
                         for k in range(count)])
     ref = motion.point[0]
     steps = count - 1
-    D = float(motion.point[-1, fwd] - ref[fwd])
+    # the same D as every other figure and the report (the line integral at the samples)
+    D = float(net_displacement(m, stroke.samples, params))
 
     def guide(off: np.ndarray, level: float, **style) -> None:
         line = np.empty((2, 2))
@@ -402,7 +435,8 @@ def plot_tips(
     """Fig. 6(a): the paths of the two outer tips in the body frame over one stroke.
 
     Flapper: relative to the middle joint (symmetry axis ``+y``); chain3: relative to the
-    middle link. Arrows give the direction, filled dots the tips at ``t = k T/dots``
+    middle link. Arrowheads midway between dots give the direction, filled dots the tips at
+    ``t = k T/dots``
     (the one at ``t = 0`` with a black edge); the body at ``t = 0`` is drawn faintly.
     """
     m = get_model(model)
@@ -428,10 +462,14 @@ def plot_tips(
         ax.plot(dot_tips[:, j, 0], dot_tips[:, j, 1], "o", color=colours[j], ms=5, zorder=4)
         ax.plot(dot_tips[0, j, 0], dot_tips[0, j, 1], "o", color=colours[j], ms=7, mec="k",
                 mew=1.2, zorder=5)
-        for frac in (1 / 3 + 0.5 / dots, 5 / 6 + 0.5 / dots):
+        # arrowheads midway between dots (clear of them), above every other artist, with a
+        # black edge so they read against the path of their own colour
+        for frac in (np.arange(0, dots, max(1, dots // 4)) + 0.5) / dots:
             i = int(round(frac * big)) % big
-            ax.add_patch(FancyArrowPatch(tuple(path[i]), tuple(path[i + 2]), arrowstyle="-|>",
-                                         mutation_scale=20, color=colours[j], lw=0, zorder=5))
+            ax.add_patch(FancyArrowPatch(tuple(path[i - 1]), tuple(path[i + 1]),
+                                         arrowstyle="-|>", mutation_scale=15,
+                                         facecolor=colours[j], edgecolor="k", lw=0.6,
+                                         shrinkA=0, shrinkB=0, zorder=8))
     if m.symmetric:
         ax.axvline(0.0, color="0.5", lw=0.7, ls=":", zorder=0)
     lo, hi = _body_extent(body0, params)
@@ -464,6 +502,61 @@ def displacement_curve(model: str | Model, stroke: Stroke, params: LinkParams = 
     _, fwd, _ = _frame(m)
     y = motion.trace[:, fwd] - motion.trace[0, fwd]
     return np.linspace(0.0, 1.0, y.shape[0]), y
+
+
+def forward_oriented(model: str | Model, stroke: Stroke, params: LinkParams = PAPER
+                     ) -> Stroke:
+    """The stroke run in the direction that swims forward (``D >= 0``): itself, or reversed.
+
+    The reversed loop has the same ``W``, ``E`` and ``|D|``; figures and reports of computed
+    optima show this orientation (a stroke the user gives is drawn as given)."""
+    D = float(net_displacement(get_model(model), stroke.samples, params))
+    return stroke.reversed() if D < 0 else stroke
+
+
+def _phase_scores(y: np.ndarray, starts: int = 512
+                  ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """For a displacement curve ``y`` (M+1,) over one period (``y[0] = 0``, ``y[M] = D``):
+    the start indices tried (every ``ceil(M/starts)``-th), the overshoot beyond ``D`` and the
+    dip below the start of the curve started at each, and the periodic part ``y - D t/T``
+    there (all along ``sign(D)``)."""
+    m = y.shape[0] - 1
+    D = float(y[-1])
+    sign = -1.0 if D < 0 else 1.0
+    p = sign * (y[:-1] - D * np.arange(m) / m)  # periodic part, forward-signed
+    i = np.arange(m + 1)
+    j = np.arange(0, m, -(-m // starts))
+    shifted = p[(j[:, None] + i) % m] - p[j][:, None] + abs(D) * i / m  # started at j
+    over = shifted.max(axis=1) - abs(D)
+    dip = -shifted.min(axis=1)
+    return j, over, dip, p[j]
+
+
+def canonical_phase(model: str | Model, stroke: Stroke, params: LinkParams = PAPER
+                    ) -> Stroke:
+    """The stroke started at its *balanced phase*, the start Fig. 6(b) is drawn from.
+
+    The paper (Figs. 5, 6b) shows the middle joint overshooting ``D`` and dipping below its
+    start within one stroke; both depend on where the stroke starts. The balanced phase is
+    the start ``t0`` that makes the smaller of the two, ``min(overshoot, dip)``, largest (both
+    features as visible as the loop allows); ties (e.g. a displacement that never overshoots)
+    go to the start where the periodic part of the displacement is lowest. The result is a
+    property of the loop and its timing, not of where its samples began, to within the
+    ``T/max(N, 256)`` grid of start times; every route to the figures (``reproduce``,
+    ``optimize`` then ``plot``, the Python API) applies it.
+    """
+    m = get_model(model)
+    stroke = _check_stroke(stroke)
+    _, y = displacement_curve(m, stroke, params)
+    starts, over, dip, p = _phase_scores(y)
+    score = np.minimum(over, dip)
+    span = float(np.ptp(y)) or 1.0
+    near = np.flatnonzero(score >= score.max() - 1e-9 * span)
+    j = int(starts[near[np.argmin(p[near])]])
+    if j == 0:
+        return stroke
+    t0 = j * stroke.period / (y.shape[0] - 1)
+    return Stroke(stroke.evaluate(stroke.times + t0), stroke.period)
 
 
 def plot_displacement(
@@ -662,24 +755,47 @@ def plot_small_stroke_map(model: str | Model, result, polygon: Polygon | None = 
 
 
 def plot_frontier(frontier, slope: float, cost: str = "torque", period: float = 1.0,
-                  title: str = "", ax: plt.Axes | None = None) -> plt.Axes:
-    """The effort-displacement frontier with the small-stroke slope and the optima of the
-    paper's ratio ``C/d`` and of the speed objective ``C/d^p`` marked.
+                  title: str = "", ax: plt.Axes | None = None,
+                  converged: np.ndarray | None = None) -> plt.Axes:
+    """The effort-displacement frontier with the small-stroke slope and, among the sampled
+    converged points, the minimisers of the paper's ratio ``C/d`` (``p = 1``) and of the
+    speed objective ``C/d^p`` (``p = 4`` for the torque cost ``W``, whose ``U^3 W_1/D^4``
+    is the effort per distance at mean speed ``U``; ``p = 2`` for the energy ``E``).
 
-    ``frontier``: a :class:`geoflap.analysis.frontier.Frontier`.
+    ``frontier``: a :class:`geoflap.analysis.frontier.Frontier`; ``converged`` (K,) bool:
+    the points that are on the frontier (default: status ``CONVERGED``); the others are
+    drawn as crosses outside the curve. A minimiser at an end of the sampled range is
+    labelled so: the true minimum then lies at or beyond that end.
     """
     ax = _new_axes(ax, (5.6, 4.2))
-    ad, C = np.abs(frontier.d), frontier.W
+    ad, C = np.abs(frontier.d), np.asarray(frontier.W, float)
+    ok = (np.array([st == "CONVERGED" for st in frontier.status]) if converged is None
+          else np.asarray(converged, bool))
     sym = "W" if cost == "torque" else "E"
-    ax.plot(ad, C, "o-", color="C0", label=rf"frontier ${sym}^*(d)$")
-    ax.plot([0, ad.max()], [0, slope * ad.max()], "k--", lw=1,
+    p = 4 if cost == "torque" else 2
+    ax.plot([0, ad[ok].max() if ok.any() else 1.0],
+            [0, slope * (ad[ok].max() if ok.any() else 1.0)], "k--", lw=1,
             label=rf"small-stroke slope $\delta_0 = {slope:.4g}$")
-    ax.plot(ad[frontier.paper_index], C[frontier.paper_index], "s", ms=10, mfc="none",
-            mec="C3", mew=2, label=rf"min of ${sym}/d$ (paper)")
-    ax.plot(ad[frontier.speed_index], C[frontier.speed_index], "D", ms=10, mfc="none",
-            mec="C2", mew=2, label=rf"min of ${sym}/d^p$ (speed)")
+    if ok.any():
+        ax.plot(ad[ok], C[ok], "o-", color="C0", label=rf"frontier ${sym}^*(d)$")
+        idx = np.flatnonzero(ok)
+
+        def mark(power: int, marker: str, colour: str, what: str) -> None:
+            k = int(idx[np.argmin(C[ok] / ad[ok] ** power)])
+            end = " (end of range)" if k in (idx[0], idx[-1]) else ""
+            ax.plot(ad[k], C[k], marker, ms=11, mfc="none", mec=colour, mew=2,
+                    label=rf"least ${sym}/d^{{{power}}}$ sampled, {what}{end}")
+
+        mark(1, "s", "C3", "paper $p = 1$")
+        mark(p, "D", "C2", f"speed $p = {p}$")
+    if (~ok).any():
+        ax.plot(ad[~ok], np.minimum(C[~ok], 2 * C[ok].max() if ok.any() else C[~ok]), "x",
+                color="0.4", ms=8, label="not converged (not on the frontier)")
     ax.set_xlabel(r"displacement per stroke $d$ (units of $a$)")
     ax.set_ylabel(rf"least effort per stroke ${sym}^*$ (T = {period:g})")
     ax.set_title(title or "effort-displacement frontier", fontsize=11)
-    ax.legend(fontsize=8)
+    ax.legend(fontsize=7.5, loc="upper left")
+    ax.text(0.98, 0.03, rf"minimiser of ${sym}/d^p$: $p = 1$ the paper's ratio, "
+            rf"$p = {p}$ effort per distance at fixed mean speed", transform=ax.transAxes,
+            ha="right", va="bottom", fontsize=7, color="0.3")
     return ax

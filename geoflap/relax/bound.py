@@ -94,6 +94,7 @@ from __future__ import annotations
 import math
 import numbers
 import time
+from collections.abc import Callable
 from dataclasses import dataclass
 
 import cvxpy as cp
@@ -149,18 +150,30 @@ class Bound:
     seconds: float
 
     def as_dict(self) -> dict[str, object]:
-        return {
+        """JSON-ready; numbers that do not apply (``optimum_speed_objective`` without a model
+        metric, the optimum's ratio without a seed) are ``None``, never NaN."""
+        return {k: _finite(v) for k, v in {
             "sup_D_over_L": self.ratio, "sup_D_over_L_achievable": self.ratio_lower,
-            "upper": {str(k): v for k, v in self.upper.items()},
-            "lower": {str(k): v for k, v in self.lower.items()},
+            "upper": {str(k): _finite(v) for k, v in self.upper.items()},
+            "lower": {str(k): _finite(v) for k, v in self.lower.items()},
             "speed_objective": self.speed_objective,
             "speed_objective_achievable": self.speed_objective_achievable,
-            "U": self.U, "verified": self.verified, "grid": self.grid,
-            "triangles": self.triangles, "metric": self.metric,
+            "U": self.U, "verified": self.verified, "certified": self.certified,
+            "grid": self.grid, "triangles": self.triangles, "metric": self.metric,
             "optimum_D_over_L": self.optimum_ratio,
             "optimum_speed_objective": self.optimum_speed_objective,
             "rigorous": self.rigorous, "seconds": self.seconds,
-        }
+        }.items()}
+
+    @property
+    def certified(self) -> bool:
+        """A proof: rigorous per-triangle bounds and a verified dual (only then may ``ratio``
+        be called certified; otherwise it is an estimate)."""
+        return bool(self.rigorous and self.verified)
+
+
+def _finite(x: object) -> object:
+    return None if isinstance(x, float) and not math.isfinite(x) else x
 
 
 class _Dual:
@@ -293,7 +306,7 @@ def certified_bound(source: str | Model | Field = "flapper4", polygon: Polygon |
                     U: float = 1.0, sub: int = 4, solver: str = "CLARABEL",
                     solver_options: dict | None = None, refine: int = 4,
                     relaxation: Relaxation | None = None, rigorous: bool | None = None,
-                    split: int = 8) -> Bound:
+                    split: int = 8, progress: Callable[[str], None] | None = None) -> Bound:
     """``Lambda = sup |D|/L`` over all strokes in the polygon, bracketed: the certified upper
     bound (dual RT0 calibration, ``sub``-point sampling of ``F`` and ``M`` per triangle edge)
     and the achievable primal value; the minimal effort per distance ``E/D`` at mean speed
@@ -305,8 +318,10 @@ def certified_bound(source: str | Model | Field = "flapper4", polygon: Polygon |
     (:func:`geoflap.relax.mesh.triangle_enclosures`, ``split x split`` sub-boxes per triangle), the
     default where the field has an enclosure (flapper4); ``False``: the sampled estimates
     (:func:`geoflap.relax.mesh.triangle_bounds`, ``sub``). ``Bound.rigorous`` says which was used.
+    ``progress(message)`` is called before each phase.
     """
     start = time.perf_counter()
+    say = progress if progress is not None else (lambda message: None)
     if not (isinstance(U, numbers.Real) and math.isfinite(U) and U > 0):
         raise ValueError(f"U (the mean swimming speed) must be a finite number > 0, got {U!r}")
     sub = check_int(sub, "sub", 1)
@@ -319,11 +334,14 @@ def certified_bound(source: str | Model | Field = "flapper4", polygon: Polygon |
         raise ValueError(f"rigorous=True needs an interval enclosure of the field "
                          f"{field.label!r} (geoflap.relax.enclosure); it has none: pass "
                          f"rigorous=False for the sampled estimates")
+    say("per-triangle bounds of F and M " + ("by interval arithmetic" if rigorous
+                                             else "by sampling (an estimate)"))
     tb = triangle_enclosures(mesh, field, split) if rigorous else triangle_bounds(mesh, field,
                                                                                sub)
     dual = _Dual(mesh, tb.C, rel.solver, rel.solver_options)
     upper, lower, verified, best = {}, {}, True, None
     for d, fbar in ((1, tb.f_pos), (-1, tb.f_neg)):
+        say(f"direction {d:+d}: dual program and its check")
         up, ok, _ = dual.bound(fbar, tb)
         upper[d] = up
         verified = verified and ok

@@ -71,7 +71,7 @@ import math
 import numbers
 import time
 import warnings
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 
 import cvxpy as cp
@@ -267,7 +267,8 @@ class FrontierPoint:
     threshold: bool = False
 
     def as_dict(self) -> dict[str, object]:
-        return {"mu": self.mu, "D": self.D, "length": self.length,
+        return {"mu": self.mu if math.isfinite(self.mu) else None, "D": self.D,
+                "length": self.length,
                 "direction": self.direction, "threshold": self.threshold,
                 "status": self.status.name}
 
@@ -382,12 +383,15 @@ class Relaxation:
         return value, self._region(value, direction, u, status)
 
     def frontier(self, mus: int | Sequence[float] = 8,
-                 directions: Sequence[int] = DIRECTIONS) -> Frontier:
+                 directions: Sequence[int] = DIRECTIONS,
+                 progress: Callable[[str], None] | None = None) -> Frontier:
         """Sweep ``mu``: ``mus`` values per direction (for a count: ``Lambda_h k / mus``,
         ``k = 1..mus-1``, and ``Lambda_h / (4 mus)`` in place of ``k = 0``, where the length of
         the largest-``D`` region would be undetermined; or the given values), plus the
-        threshold point ``mu = Lambda_h``."""
+        threshold point ``mu = Lambda_h``. ``progress(message)`` is called before each
+        cone program."""
         start = time.perf_counter()
+        say = progress if progress is not None else (lambda message: None)
         directions = tuple(_check_direction(d) for d in directions)
         if isinstance(mus, numbers.Integral) and not isinstance(mus, bool):
             count = check_int(mus, "mus", 1)
@@ -399,6 +403,7 @@ class Relaxation:
                                  f"{mus!r}")
         points, regions, ratio = [], [], {}
         for d in directions:
+            say(f"direction {d:+d}: ratio program (the best D/L)")
             lam, best = self.threshold(d)
             ratio[d] = lam
             if values is not None:
@@ -407,7 +412,8 @@ class Relaxation:
                 grid_mu = [lam * max(k, 0.25) / count for k in range(count)]
             else:
                 grid_mu = []  # the ratio program failed; its point below says so
-            for mu in grid_mu:
+            for k, mu in enumerate(grid_mu):
+                say(f"direction {d:+d}: weight {k + 1}/{len(grid_mu)} (mu = {mu:.4g})")
                 r = self.solve(mu, d)
                 points.append(FrontierPoint(mu, r.D, r.length, d, r.status))
                 regions.append(r)

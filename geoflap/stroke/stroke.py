@@ -527,6 +527,8 @@ class Stroke:
         except ValueError as err:
             raise ValueError(f"{p}: {err}") from None
         th1, th2 = data["theta1"], data["theta2"]
+        if not th1 and not th2:
+            raise ValueError(f"{p}: the file holds no samples (a header or keys only)")
         if len(th1) != len(th2):
             raise ValueError(f"{p}: theta1 has {len(th1)} values but theta2 has {len(th2)}")
         samples = np.stack([np.asarray(th1, float), np.asarray(th2, float)], axis=-1)
