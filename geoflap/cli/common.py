@@ -251,11 +251,13 @@ def load_stroke(ellipse: str | None, stroke: Path | None, period: float | None, 
                 smooth: float | None = None):
     """The stroke given on the command line (``--ellipse`` or ``--stroke FILE``).
 
-    A stroke file's spectrum must be resolved (:func:`geoflap.stroke.spectrum.tail_level` at
-    most :data:`geoflap.stroke.spectrum.TAIL_TOL`): torques take second derivatives, so an
-    unresolved or noisy tail (e.g. rounding in the file) would inflate ``W``. Such a file is
-    refused with its measured tail level, or, with ``smooth`` (``--smooth TOL``), filtered
-    by :func:`geoflap.stroke.spectrum.smooth` with a note on stderr saying what was removed.
+    A stroke file's spectral tail is measured (:func:`geoflap.stroke.spectrum.tail_level`):
+    torques take second derivatives, so a noisy tail (e.g. rounding in the file) would inflate
+    ``W``. A tail above :data:`~geoflap.stroke.spectrum.TAIL_TOL` that is a noise floor
+    (:func:`~geoflap.stroke.spectrum.flatness`) is refused with its measured level, or, with
+    ``smooth`` (``--smooth TOL``), filtered by :func:`geoflap.stroke.spectrum.smooth` with a
+    note on stderr saying what was removed; a tail that still decays (an under-resolved but
+    smooth stroke, e.g. a 48-node optimum) gets a note on stderr.
     """
     from geoflap.stroke import spectrum
     from geoflap.stroke.stroke import Stroke
@@ -295,13 +297,19 @@ def load_stroke(ellipse: str | None, stroke: Path | None, period: float | None, 
                  f"still {after:.3g} (allowed <= {TAIL_TOL:g}); raise TOL above the noise "
                  f"level of the file")
         loaded = Stroke(filtered, loaded.period)
+    elif level > TAIL_TOL and spectrum.flatness(loaded.samples) > spectrum.FLAT:
+        fail(f"--stroke {str(stroke)!r}: the stroke's spectrum ends in a noise floor: the "
+             f"upper half of its {loaded.n // 2} harmonics is flat and carries {level:.3g} of "
+             f"its RMS acceleration (allowed <= {TAIL_TOL:g}). Torques take second "
+             f"derivatives, so W would be dominated by this noise (e.g. rounding in the "
+             f"file). Save the file with more digits or fewer samples, or filter it with "
+             f"--smooth TOL (removes harmonics below TOL rad, e.g. --smooth 1e-6 for 6 "
+             f"decimals)")
     elif level > TAIL_TOL:
-        fail(f"--stroke {str(stroke)!r}: the stroke's spectrum is not resolved: the upper "
-             f"half of its {loaded.n // 2} harmonics carries {level:.3g} of its RMS "
-             f"acceleration (allowed <= {TAIL_TOL:g}). Torques take second derivatives, so "
-             f"W would be dominated by this tail (e.g. rounding noise in the file). Save the "
-             f"file with more digits or fewer samples, or filter it with --smooth TOL "
-             f"(removes harmonics below TOL rad, e.g. --smooth 1e-6 for 6 decimals)")
+        click.echo(f"note: {str(stroke)!r} is under-resolved at {loaded.n} samples (the upper "
+                   f"half of its harmonics carries {level:.3g} of its RMS acceleration): W and "
+                   f"E are those of its trigonometric interpolant; more nodes would change "
+                   f"them", err=True)
     return loaded if period is None else loaded.with_period(period)
 
 

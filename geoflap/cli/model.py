@@ -152,44 +152,44 @@ def evaluate(model, params, ellipse, stroke, period, samples, smooth, polygon, a
 
     s = load_stroke(ellipse, stroke, period, samples, smooth)
     poly = polygon_option(polygon)
-    e = run(model, s.samples, s.period, params, poly)
+    # evaluated at T = 1 and scaled exactly (W ~ T^-3, E ~ T^-1, D independent of T): no
+    # intermediate under- or overflow for periods far from 1
+    e = run(model, s.samples, 1.0, params, poly)
     if not e.admissible and not allow_outside:
         try:
             s.check_admissible(poly)
         except ValueError as exc:
             fail(f"{exc} (on the command line: --allow-outside)")
-    if e.degenerate:
-        fail(f"degenerate stroke: D = {float(e.D):.3g} is at rounding level for a loop of "
-             f"this size (a point, a reciprocal or a zero-area loop), so delta = W/|D| is "
-             f"undefined; W = {float(e.W):.6g}")
-    out = {
-        "model": model.name,
-        "D": float(e.D),
-        "W": float(e.W),
-        "delta": float(e.delta),
-        "E": float(e.E),
-        "energy_per_distance": float(e.energy_per_distance),
-        "net_rotation": float(e.net_rotation) + 0.0,
-        "admissible": bool(e.admissible),
-        "max_violation": float(e.max_violation),
-        "period": s.period,
-        "samples": s.n,
-    }
-    numbers = {k: v for k, v in out.items() if isinstance(v, float)}
     far = extreme_inputs(params)
     cause = (f"the physical parameters {far} are outside the range where double precision "
              f"holds the results" if far else
              "the stroke or the parameters are outside the model's range")
-    # W ~ T^-3 and E ~ T^-1 exactly: a period far from the stroke's time scale underflows
-    # or overflows them; name the range of T where they are representable
-    e1 = run(model, s.samples, 1.0, params, poly, rotation=False)
-    W1, E1 = float(e1.W), float(e1.E)
-    check_finite({"D": float(e1.D), "W at T = 1": W1, "E at T = 1": E1}, cause)
+    D, W1, E1 = float(e.D), float(e.W), float(e.E)
+    check_finite({"D": D, "W at T = 1": W1, "E at T = 1": E1}, cause)
+    if e.degenerate:
+        fail(f"degenerate stroke: D = {D:.3g} is at rounding level for a loop of this size "
+             f"(a point, a reciprocal or a zero-area loop), so delta = W/|D| is undefined")
     lo, hi = _period_range(W1, E1)
     if not lo <= s.period <= hi:
         fail(f"--period {s.period:g}: W = W_1/T^3 and E = E_1/T (W_1 = {W1:.6g}, E_1 = "
              f"{E1:.6g} at T = 1) leave the range of double precision for this T; results "
              f"are trustworthy for {lo:.3g} <= T <= {hi:.3g}", EXIT_FAILED)
+    T = s.period
+    W, E = W1 / T**3, E1 / T
+    out = {
+        "model": model.name,
+        "D": D,
+        "W": W,
+        "delta": W / abs(D),
+        "E": E,
+        "energy_per_distance": E / abs(D),
+        "net_rotation": float(e.net_rotation) + 0.0,
+        "admissible": bool(e.admissible),
+        "max_violation": float(e.max_violation),
+        "period": T,
+        "samples": s.n,
+    }
+    numbers = {k: v for k, v in out.items() if isinstance(v, float)}
     check_finite(numbers, cause)
     tiny = {k: v for k, v in numbers.items() if k in ("W", "E", "delta",
             "energy_per_distance") and abs(v) < _TINY}

@@ -30,8 +30,9 @@ from geoflap.cli.common import (
 #: imports no optimiser (the tests check that they agree).
 OBJECTIVES = ("paper", "speed", "distance")
 COSTS = ("torque", "energy")
-#: Relative miss of ``D0`` beyond which a distance run has not reached its target.
-DISTANCE_RTOL = 1e-3
+#: Relative miss of ``D0`` beyond which a distance run has not reached its target (the SCP
+#: meets D = D0 at its nodes; the spectral re-evaluation differs by ~1e-3 at 48 nodes).
+DISTANCE_RTOL = 1e-2
 
 #: What ``value`` is, per objective and cost (``_1``: at period 1).
 _VALUE = {

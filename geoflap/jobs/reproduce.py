@@ -17,9 +17,8 @@ the diamond ``|theta1| + |theta2| <= pi``) it writes into ``out``:
 from __future__ import annotations
 
 import json
-import os
+import math
 import platform
-import tempfile
 import time
 from dataclasses import dataclass, replace
 from importlib import metadata
@@ -31,6 +30,7 @@ from geoflap.admissible.region import collision_free, diamond
 from geoflap.analysis.frontier import trace_frontier
 from geoflap.analysis.smallstroke import infimum, optimal_small_stroke
 from geoflap.dynamics.efficiency import evaluate
+from geoflap.io import atomic_write
 from geoflap.model.params import PAPER
 from geoflap.optimize.scp import Problem, optimize_stroke
 from geoflap.stroke.stroke import Stroke
@@ -40,7 +40,12 @@ MODEL = "flapper4"
 
 @dataclass(frozen=True)
 class Settings:
-    """Sizes of the job: ``quick`` for tests, the default for the README's main command."""
+    """Sizes of the job: :data:`QUICK` for tests and a first look, the default for the
+    README's main command.
+
+    ``warm``: start every scan from the optima shipped in ``geoflap/jobs/data/`` (computed by
+    the full job) as well as from random ellipses; ``label``: what the report calls the run.
+    """
 
     starts: int = 4
     nodes: int = 48  # the torque cost is under-resolved below ~48 nodes (see README)
@@ -48,22 +53,32 @@ class Settings:
     paper_max_iter: int = 100  # the paper's objective only shrinks the stroke (to DEGENERATE)
     distance_max_iter: int = 300  # small starts grow first, then meet D = D0: 80-260 its
     frontier_points: int = 5
-    convergence_nodes: tuple[int, ...] = (24, 32, 48)
+    convergence_nodes: tuple[int, ...] = (24, 32, 48, 64, 96, 128)
     grid: int = 161
     movie_strokes: int = 3
+    warm: bool = False
+    label: str = "full"
 
 
-QUICK = Settings(starts=2, nodes=16, max_iter=40, paper_max_iter=20, distance_max_iter=60,
-                 frontier_points=3,
-                 convergence_nodes=(16, 24), grid=41, movie_strokes=1)
+#: Quick mode: the same 48 nodes (credible numbers), one random start per objective besides
+#: a warm start from the shipped optimum, a coarser small-stroke grid, three frontier points,
+#: a shorter convergence table and a one-stroke movie.
+QUICK = Settings(starts=1, nodes=48, max_iter=60, paper_max_iter=30, distance_max_iter=80,
+                 frontier_points=3, convergence_nodes=(32, 48, 64), grid=81, movie_strokes=1,
+                 warm=True, label="quick")
+#: Folder of the shipped optima (``<objective>.json``), read by warm starts.
+DATA = Path(__file__).with_name("data")
 
 
 def _atomic_text(path: Path, text: str) -> None:
-    fd, tmp = tempfile.mkstemp(dir=path.parent, suffix=path.suffix)
-    with os.fdopen(fd, "w") as fh:
-        fh.write(text)
-    os.chmod(tmp, 0o644)
-    os.replace(tmp, path)
+    atomic_write(path, text)
+
+
+def shipped_optimum(objective: str) -> Stroke | None:
+    """The optimum of ``objective`` computed by the full job on the paper's defaults and
+    shipped with geoflap (``geoflap/jobs/data/<objective>.json``), or ``None``."""
+    path = DATA / f"{objective}.json"
+    return Stroke.load(path) if path.exists() else None
 
 
 def _numbers(problem: Problem, stroke: Stroke) -> dict[str, float]:
@@ -81,12 +96,55 @@ def _numbers(problem: Problem, stroke: Stroke) -> dict[str, float]:
             "period": stroke.period, "admissible": bool(e.admissible)}
 
 
+def _warm(settings: Settings, objective: str, problem: Problem, seed: int) -> list | None:
+    """The initial strokes of a warm-started scan: the shipped optimum (resampled to the
+    job's nodes) and ``settings.starts`` random ellipses; ``None`` for a cold scan."""
+    from geoflap.optimize.multistart import initial_strokes
+
+    best = shipped_optimum(objective) if settings.warm else None
+    if best is None:
+        return None
+    best = Stroke(best.resampled(settings.nodes).samples, problem.period)
+    return [best, *initial_strokes(problem, settings.starts, seed, settings.nodes)]
+
+
+def _merged_minima(minima) -> list[dict]:
+    """The ranked minima with a loop and its reverse listed once (same value within 1e-3,
+    the reversed loop within 0.05 rad RMS): both swim the same way, in opposite directions."""
+    from geoflap.optimize.multistart import loop_distance
+
+    rows: list[dict] = []
+    for m in minima:
+        r = m.result
+        row = {"value": m.value, "D": float(r.D), "members": len(m.members),
+               "status": r.status.name, "with_reverse": False, "_samples": r.stroke.samples}
+        for earlier in rows:
+            if (abs(earlier["value"] - row["value"]) <= 1e-3 * abs(earlier["value"])
+                    and loop_distance(earlier["_samples"], row["_samples"][::-1]) <= 0.05):
+                earlier["members"] += row["members"]
+                earlier["with_reverse"] = True
+                break
+        else:
+            rows.append(row)
+    for row in rows:
+        del row["_samples"]
+        row["D"] = abs(row["D"]) if row["with_reverse"] else row["D"]
+    return rows
+
+
 def run(out: Path, settings: Settings = Settings(), workers: int | None = None,
         progress: bool = True, seed: int = 0) -> dict:
-    """Run the whole job; returns the report (also written to ``out/report.json``)."""
+    """Run the whole job; returns the report (also written to ``out/report.json``).
+
+    Every stroke shown is run in its forward orientation (``D > 0``,
+    :func:`geoflap.plot.figures.forward_oriented`) from its balanced phase
+    (:func:`geoflap.plot.figures.canonical_phase`), saved as ``<objective>/best.json``; the
+    report's numbers and every figure are computed from those saved files.
+    """
     import matplotlib.pyplot as plt
 
     from geoflap.optimize.multistart import scan
+    from geoflap.optimize.scp import Status
     from geoflap.plot import figures
     from geoflap.plot.shape_space import save_figure
 
@@ -94,7 +152,7 @@ def run(out: Path, settings: Settings = Settings(), workers: int | None = None,
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     params, poly = PAPER, diamond()
-    report: dict = {"model": MODEL, "parameters": {
+    report: dict = {"model": MODEL, "mode": settings.label, "parameters": {
         "a": params.a, "b_over_a": params.b_over_a, "c": params.c, "rho_s": params.rho_s,
         "rho_f": params.rho_f, "period": 1.0, "polygon": "|theta1| + |theta2| <= pi"},
         "settings": settings.__dict__ | {"convergence_nodes": list(settings.convergence_nodes)}}
@@ -104,7 +162,7 @@ def run(out: Path, settings: Settings = Settings(), workers: int | None = None,
             print(f"[{time.perf_counter() - t_start:6.1f} s] {msg}", flush=True)
 
     # 1. the small-stroke limit of the paper's objective
-    say("small-stroke limit of W/D")
+    say(f"small-stroke limit of W/D ({settings.grid} x {settings.grid} grid)")
     small = infimum(MODEL, params, poly, 1.0, "torque", settings.grid)
     small_e = infimum(MODEL, params, poly, 1.0, "energy", settings.grid)
     pts = np.stack(np.meshgrid(small.t1, small.t2, indexing="xy"), axis=-1)
@@ -129,22 +187,27 @@ def run(out: Path, settings: Settings = Settings(), workers: int | None = None,
     }
     scans = {}
     for name, problem in problems.items():
-        say(f"multistart scan, {name} objective ({settings.starts} starts)")
+        initial = _warm(settings, name, problem, seed)
+        count = settings.starts if initial is None else len(initial)
+        say(f"multistart scan, {name} objective ({count} starts"
+            + (", one warm-started from the shipped optimum)" if initial else ")"))
         iters = settings.paper_max_iter if name == "paper" else settings.max_iter
         scans[name] = scan(problem, starts=settings.starts, nodes=settings.nodes, seed=seed,
                            workers=workers, out=out / name, progress=progress,
-                           max_iter=iters)
+                           max_iter=iters, initial=initial)
     if scans["speed"].best is None:
         raise RuntimeError("every start of the speed scan failed")
     d_speed = abs(scans["speed"].best.D)
     # the distance objective at half the speed optimum's displacement
     problems["distance"] = Problem(objective="distance", distance=float(0.5 * d_speed),
                                    params=params, polygon=poly)
-    say("multistart scan, distance objective")
+    initial = _warm(settings, "distance", problems["distance"], seed)
+    say("multistart scan, distance objective"
+        + (" (one start warm-started from the shipped optimum)" if initial else ""))
     scans["distance"] = scan(problems["distance"], starts=settings.starts,
                              nodes=settings.nodes, seed=seed, workers=workers,
                              out=out / "distance", progress=progress,
-                             max_iter=settings.distance_max_iter)
+                             max_iter=settings.distance_max_iter, initial=initial)
     report["objectives"] = {}
     report["distance_target"] = problems["distance"].distance
     best_strokes = {}
@@ -152,57 +215,68 @@ def run(out: Path, settings: Settings = Settings(), workers: int | None = None,
         if sc.best is None:
             raise RuntimeError(f"every start of the {name} scan failed: "
                                + "; ".join(r.error or "" for r in sc.results))
-        sc.best.stroke.save(out / name / "best.json")
+        shown = sc.best.stroke
+        if name != "distance":  # (the distance optimum swims forward: D0 > 0)
+            shown = figures.forward_oriented(MODEL, shown, params)
+        shown = figures.canonical_phase(MODEL, shown, params)
+        shown.save(out / name / "best.json")
         stroke = Stroke.load(out / name / "best.json")
         best_strokes[name] = stroke
         nums = _numbers(problems[name], stroke)
         report["objectives"][name] = nums | {
             "status": sc.best.status.name, "message": sc.best.message,
             "stroke_file": str(Path(name) / "best.json"),
-            "minima": [{"value": m.value, "D": float(m.result.D),
-                        "members": len(m.members), "status": m.result.status.name}
-                       for m in sc.minima],
+            "starts": len(sc.results),
+            "minima": _merged_minima(sc.minima),
         }
 
     # 3. the frontier, warm-started from the best small stroke
-    say("effort-displacement frontier")
+    say(f"effort-displacement frontier ({settings.frontier_points} points)")
     inner = np.mean(poly.vertices, axis=0)
     centre = np.asarray(cf_at) + 0.05 * (inner - np.asarray(cf_at))
     start = optimal_small_stroke(MODEL, centre, 0.05, params, 1.0, "torque", settings.nodes)
     dmin = 0.02 * d_speed
+    targets = np.geomspace(dmin, d_speed, settings.frontier_points)
     fr = trace_frontier(replace(problems["paper"], objective="distance", distance=dmin), start,
-                        np.geomspace(dmin, d_speed, settings.frontier_points),
-                        settings.nodes, settings.max_iter)
+                        targets, settings.nodes, settings.max_iter,
+                        progress=lambda i, r: say(
+                            f"  frontier point {i + 1}/{len(targets)}: d = {targets[i]:.4g}, "
+                            f"W = {r.W:.6g} ({r.status.name})"))
+    on = [r.status == Status.CONVERGED and abs(r.D - t) <= 1e-2 * t
+          for r, t in zip(fr.results, targets, strict=True)]
     report["frontier"] = {
         "d": fr.d.tolist(), "W": fr.W.tolist(), "status": list(fr.status),
+        "converged": on, "W_over_d": (fr.W / np.abs(fr.d)).tolist(),
         "paper_index": fr.paper_index, "speed_index": fr.speed_index,
         "small_stroke_slope": small.infimum,
     }
-    fig, ax = plt.subplots(figsize=(5.6, 4.2), constrained_layout=True)
+    say("  frontier figure")
+    fig, ax = plt.subplots(figsize=(5.6, 4.4), constrained_layout=True)
     figures.plot_frontier(fr, small.infimum, "torque", 1.0,
-                          "flapper4: effort-displacement frontier", ax=ax)
+                          "flapper4: effort-displacement frontier", ax=ax, converged=on)
     save_figure(fig, out / "frontier.png", pdf=True)
     plt.close(fig)
 
-    # 4. convergence of the speed optimum in N (continuous value of each discrete optimum)
-    say("convergence in the number of nodes")
+    # 4. convergence of the speed optimum in N (continuous value of each discrete optimum),
+    # each warm-started from the speed optimum resampled to N nodes
     conv = []
-    # from one fixed ellipse at every N (an under-resolved optimum, resampled, can leave
-    # the polygon between its nodes)
-    ellipse = Stroke.ellipse([0.4, 0.3], [0.6, 0.4], n=max(settings.convergence_nodes))
     for n in settings.convergence_nodes:
-        r = optimize_stroke(problems["speed"], ellipse, nodes=n, max_iter=settings.max_iter)
+        say(f"convergence in the number of nodes: N = {n}")
+        r = optimize_stroke(problems["speed"], best_strokes["speed"].resampled(n), nodes=n,
+                            max_iter=settings.max_iter)
         conv.append({"nodes": n, "discrete": r.discrete_value, "continuous": r.value,
-                     "D": r.D, "status": r.status.name})
+                     "D": abs(r.D), "status": r.status.name})
+    for prev, c in zip(conv, conv[1:], strict=False):
+        c["change"] = abs(c["continuous"] - prev["continuous"]) / abs(c["continuous"])
     report["convergence"] = conv
 
     # 5. the paper's figures for the speed optimum (and a finite paper optimum, if any)
-    say("figures and movie")
     fig4 = {"speed": best_strokes["speed"]}
     if abs(scans["paper"].best.D) >= 0.01 * d_speed:  # a finite optimum of W/D, if any
         fig4["paper"] = best_strokes["paper"]
     for name, stroke in fig4.items():
-        fig, ax = plt.subplots(figsize=(5.6, 4.8), constrained_layout=True)
+        say(f"figure 4 ({name} optimum)")
+        fig, ax = plt.subplots(figsize=(5.6, 5.8), constrained_layout=True)
         figures.plot_stroke(MODEL, stroke, params, poly, ax=ax)
         save_figure(fig, out / f"fig4_{name}.png", pdf=True)
         plt.close(fig)
@@ -210,23 +284,37 @@ def run(out: Path, settings: Settings = Settings(), workers: int | None = None,
     for fname, fn in (("fig5_snapshots", figures.plot_snapshots),
                       ("fig6a_tips", figures.plot_tips),
                       ("fig6b_displacement", figures.plot_displacement)):
+        say(f"figure {fname}")
         ax = fn(MODEL, s, params)
         save_figure(ax.figure, out / f"{fname}.png", pdf=True)
         plt.close(ax.figure)
+    say(f"movie ({settings.movie_strokes} strokes)")
     figures.animate(MODEL, s, params, out / "swim.gif", strokes=settings.movie_strokes)
     report["figures"] = (["smallstroke.png", "frontier.png"]
                          + [f"fig4_{name}.png" for name in fig4]
                          + [f"{f}.png" for f in ("fig5_snapshots", "fig6a_tips",
                                                  "fig6b_displacement")] + ["swim.gif"])
+    report["figure_D"] = float(abs(report["objectives"]["speed"]["D"]))
 
     report["seconds"] = time.perf_counter() - t_start
     report["versions"] = {"python": platform.python_version()} | {
         pkg: metadata.version(pkg) for pkg in ("geoflap", "numpy", "scipy", "sympy", "osqp",
                                                 "cvxpy", "matplotlib")}
-    _atomic_text(out / "report.json", json.dumps(report, indent=1))
+    _atomic_text(out / "report.json", json.dumps(_finite(report), indent=1, allow_nan=False))
     _atomic_text(out / "report.md", markdown(report))
     say(f"done: {out / 'report.md'}")
     return report
+
+
+def _finite(obj):
+    """Non-finite numbers as ``None`` (strict JSON)."""
+    if isinstance(obj, float):
+        return obj if math.isfinite(obj) else None
+    if isinstance(obj, dict):
+        return {k: _finite(v) for k, v in obj.items()}
+    if isinstance(obj, list | tuple):
+        return [_finite(v) for v in obj]
+    return obj
 
 
 def markdown(rep: dict) -> str:

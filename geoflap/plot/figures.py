@@ -248,7 +248,7 @@ def plot_stroke(
     stroke = _check_stroke(stroke)
     params = _check_params(params)
     ticks = check_int(ticks, "ticks (tick marks along the loop)", 0)
-    ax = _new_axes(ax, (6.0, 5.0))
+    ax = _new_axes(ax, (6.0, 6.0))
     curvature_map(m, params, polygon=polygon, ax=ax)
     big = max(8 * stroke.n, 1024)
     t = np.arange(big + 1) * (stroke.period / big)
@@ -278,7 +278,7 @@ def plot_stroke(
     start = stroke.samples[0]
     ax.plot(start[0], start[1], "o", color="k", ms=7, mec="w", mew=1.0, zorder=7,
             label=r"start, $t = 0$")
-    collide = _collision_set(m, params, ax)
+    collide = _collision_set(m, params, ax, polygon)
     D = float(net_displacement(m, stroke.samples, params))
     ax.set_title(f"{m.name}: stroke in shape space, $D = {D:.4g}\\,a$", fontsize=11)
     xl, yl = shape_labels(m)
@@ -296,19 +296,24 @@ def plot_stroke(
     if collide:
         handles.append(Patch(facecolor="none", edgecolor="0.25", hatch="////", lw=0.0,
                              label="links overlap (collision)"))
-    ax.legend(handles=handles, loc="upper left", fontsize=8, framealpha=0.9)
+    ax.legend(handles=handles, loc="upper center", bbox_to_anchor=(0.5, -0.13), ncol=2,
+              fontsize=8, frameon=False)
     return ax
 
 
-def _collision_set(m: Model, params: LinkParams, ax: plt.Axes, n: int = 181) -> bool:
-    """Hatch the shapes at which two links overlap (exact ellipse test) over the axes'
-    range; ``True`` when there are any."""
-    from geoflap.admissible.region import collision_free
+def _collision_set(m: Model, params: LinkParams, ax: plt.Axes, polygon: Polygon | None,
+                   n: int = 161) -> bool:
+    """Hatch the admissible shapes at which two links overlap (exact ellipse test; outside
+    the polygon everything is shaded already); ``True`` when there are any."""
+    from geoflap.admissible.region import collision_free, diamond
 
+    poly = polygon if polygon is not None else diamond()
     (x0, x1), (y0, y1) = ax.get_xlim(), ax.get_ylim()
     t1, t2 = np.linspace(x0, x1, n), np.linspace(y0, y1, n)
     grid = np.stack(np.meshgrid(t1, t2, indexing="xy"), axis=-1)
-    hit = ~collision_free(m, params, grid)
+    inside = poly.contains(grid, tol=1e-12)
+    hit = np.zeros(inside.shape, bool)
+    hit[inside] = ~collision_free(m, params, grid[inside])
     if not hit.any():
         return False
     with plt.rc_context({"hatch.color": "0.25", "hatch.linewidth": 0.6}):
@@ -514,49 +519,51 @@ def forward_oriented(model: str | Model, stroke: Stroke, params: LinkParams = PA
     return stroke.reversed() if D < 0 else stroke
 
 
-def _phase_scores(y: np.ndarray, starts: int = 512
-                  ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+def _phase_scores(y: np.ndarray, starts: np.ndarray
+                  ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """For a displacement curve ``y`` (M+1,) over one period (``y[0] = 0``, ``y[M] = D``):
-    the start indices tried (every ``ceil(M/starts)``-th), the overshoot beyond ``D`` and the
-    dip below the start of the curve started at each, and the periodic part ``y - D t/T``
-    there (all along ``sign(D)``)."""
+    the overshoot beyond ``D`` and the dip below the start of the curve started at each grid
+    index in ``starts``, and the periodic part ``y - D t/T`` there (all along ``sign(D)``)."""
     m = y.shape[0] - 1
     D = float(y[-1])
     sign = -1.0 if D < 0 else 1.0
     p = sign * (y[:-1] - D * np.arange(m) / m)  # periodic part, forward-signed
     i = np.arange(m + 1)
-    j = np.arange(0, m, -(-m // starts))
-    shifted = p[(j[:, None] + i) % m] - p[j][:, None] + abs(D) * i / m  # started at j
-    over = shifted.max(axis=1) - abs(D)
-    dip = -shifted.min(axis=1)
-    return j, over, dip, p[j]
+    shifted = p[(starts[:, None] + i) % m] - p[starts][:, None] + abs(D) * i / m
+    return shifted.max(axis=1) - abs(D), -shifted.min(axis=1), p[starts]
 
 
 def canonical_phase(model: str | Model, stroke: Stroke, params: LinkParams = PAPER
                     ) -> Stroke:
-    """The stroke started at its *balanced phase*, the start Fig. 6(b) is drawn from.
+    """The stroke started at its *balanced phase*, the start every figure is drawn from.
 
     The paper (Figs. 5, 6b) shows the middle joint overshooting ``D`` and dipping below its
     start within one stroke; both depend on where the stroke starts. The balanced phase is
-    the start ``t0`` that makes the smaller of the two, ``min(overshoot, dip)``, largest (both
-    features as visible as the loop allows); ties (e.g. a displacement that never overshoots)
-    go to the start where the periodic part of the displacement is lowest. The result is a
-    property of the loop and its timing, not of where its samples began, to within the
-    ``T/max(N, 256)`` grid of start times; every route to the figures (``reproduce``,
-    ``optimize`` then ``plot``, the Python API) applies it.
+    the sample ``k`` to start from that makes the smaller of the two, ``min(overshoot,
+    dip)``, largest (both as visible as the loop allows); ties (e.g. a displacement that
+    never overshoots) go to the start where the periodic part of the displacement is lowest.
+    The samples are only rotated (:meth:`Stroke.shifted`), so the loop, its timing and every
+    number are unchanged, and the choice depends on the loop, not on where its samples
+    began: every route to the figures (``reproduce``, ``optimize`` then ``plot``, the Python
+    API) gives the same start.
     """
     m = get_model(model)
     stroke = _check_stroke(stroke)
-    _, y = displacement_curve(m, stroke, params)
-    starts, over, dip, p = _phase_scores(y)
+    params = _check_params(params)
+    n = stroke.n
+    motion = lab_motion(m, stroke, params, n)  # trace on a grid that contains the samples
+    _, fwd, _ = _frame(m)
+    y = motion.trace[:, fwd] - motion.trace[0, fwd]
+    every = (y.shape[0] - 1) // n
+    candidates = np.arange(n)
+    if n > 1024:  # a long stroke: every few samples is fine enough
+        candidates = candidates[:: -(-n // 1024)]
+    over, dip, p = _phase_scores(y, candidates * every)
     score = np.minimum(over, dip)
     span = float(np.ptp(y)) or 1.0
     near = np.flatnonzero(score >= score.max() - 1e-9 * span)
-    j = int(starts[near[np.argmin(p[near])]])
-    if j == 0:
-        return stroke
-    t0 = j * stroke.period / (y.shape[0] - 1)
-    return Stroke(stroke.evaluate(stroke.times + t0), stroke.period)
+    k = int(candidates[near[np.argmin(p[near])]])
+    return stroke if k == 0 else stroke.shifted(k)
 
 
 def plot_displacement(
@@ -793,9 +800,8 @@ def plot_frontier(frontier, slope: float, cost: str = "torque", period: float = 
                 color="0.4", ms=8, label="not converged (not on the frontier)")
     ax.set_xlabel(r"displacement per stroke $d$ (units of $a$)")
     ax.set_ylabel(rf"least effort per stroke ${sym}^*$ (T = {period:g})")
-    ax.set_title(title or "effort-displacement frontier", fontsize=11)
+    ax.set_title((title or "effort-displacement frontier")
+                 + f"\n$p$: the power in ${sym}/d^p$ ($p = 1$ the paper's ratio, $p = {p}$ the "
+                 "effort per distance at a fixed mean speed)", fontsize=9)
     ax.legend(fontsize=7.5, loc="upper left")
-    ax.text(0.98, 0.03, rf"minimiser of ${sym}/d^p$: $p = 1$ the paper's ratio, "
-            rf"$p = {p}$ effort per distance at fixed mean speed", transform=ax.transAxes,
-            ha="right", va="bottom", fontsize=7, color="0.3")
     return ax

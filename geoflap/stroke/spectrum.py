@@ -10,18 +10,27 @@ harmonics, ``m >= N/4``:
 
 A smooth, resolved stroke has it at rounding level (an ellipse: ``1e-16``); rounding noise in
 a file flattens the spectrum, and the tail then dominates ``W`` (6 decimals at 4096 samples:
-``W`` 3.3 times too large). :func:`smooth` removes the harmonics below a stated amplitude.
+``W`` 3.3 times too large). :func:`flatness` tells the two kinds of tail apart: the RMS
+amplitude of the harmonics ``[N/4, N/2]`` over that of ``[N/8, N/4)``, about 1 for a noise
+floor (measured 0.83-1.05 for ellipses rounded to 6-10 decimals at 256-20,000 samples) and
+well below it for a spectrum that still decays (0.02-0.07 for the optimiser's 48-node
+optima, whose tail is real content of an under-resolved stroke, not noise).
+:func:`smooth` removes the harmonics below a stated amplitude.
 """
 
 from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["TAIL_TOL", "smooth", "tail_level"]
+__all__ = ["FLAT", "TAIL_TOL", "flatness", "smooth", "tail_level"]
 
 #: Largest tail level accepted without ``--smooth`` (the tail then changes ``W`` by about
 #: ``tail^2 = 1e-6`` relative).
 TAIL_TOL = 1e-3
+
+
+#: :func:`flatness` above this is a noise floor.
+FLAT = 0.5
 
 
 def _weighted(samples: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -41,6 +50,19 @@ def tail_level(samples: np.ndarray) -> float:
     if not total > 0:
         return 0.0
     return float(np.sqrt(power[m >= n / 4].sum() / total))
+
+
+def flatness(samples: np.ndarray) -> float:
+    """RMS amplitude of the harmonics ``[N/4, N/2]`` over that of ``[N/8, N/4)`` (module
+    docstring): about 1 for a noise floor, small for a decaying spectrum; 0 for ``N < 16``
+    or a constant stroke."""
+    x = np.asarray(samples, dtype=float)
+    n = x.shape[0]
+    if n < 16:
+        return 0.0
+    c = np.abs(np.fft.rfft(x - x.mean(axis=0), axis=0)).max(axis=1)
+    below = float(np.sqrt(np.mean(c[n // 8: n // 4] ** 2)))
+    return 0.0 if below == 0 else float(np.sqrt(np.mean(c[n // 4:] ** 2)) / below)
 
 
 def smooth(samples: np.ndarray, tol: float) -> tuple[np.ndarray, int]:
