@@ -53,6 +53,7 @@ class Settings:
     paper_max_iter: int = 100  # the paper's objective only shrinks the stroke (to DEGENERATE)
     distance_max_iter: int = 300  # small starts grow first, then meet D = D0: 80-260 its
     frontier_points: int = 5
+    frontier_max_iter: int = 200
     convergence_nodes: tuple[int, ...] = (24, 32, 48, 64, 96, 128)
     grid: int = 161
     movie_strokes: int = 3
@@ -64,8 +65,8 @@ class Settings:
 #: a warm start from the shipped optimum, a coarser small-stroke grid, three frontier points,
 #: a shorter convergence table and a one-stroke movie.
 QUICK = Settings(starts=1, nodes=48, max_iter=60, paper_max_iter=30, distance_max_iter=80,
-                 frontier_points=3, convergence_nodes=(32, 48, 64), grid=81, movie_strokes=1,
-                 warm=True, label="quick")
+                 frontier_points=3, frontier_max_iter=150, convergence_nodes=(32, 48, 64),
+                 grid=81, movie_strokes=1, warm=True, label="quick")
 #: Folder of the shipped optima (``<objective>.json``), read by warm starts.
 DATA = Path(__file__).with_name("data")
 
@@ -106,6 +107,17 @@ def _warm(settings: Settings, objective: str, problem: Problem, seed: int) -> li
         return None
     best = Stroke(best.resampled(settings.nodes).samples, problem.period)
     return [best, *initial_strokes(problem, settings.starts, seed, settings.nodes)]
+
+
+def _inside(stroke: Stroke, poly) -> Stroke:
+    """The stroke, contracted towards the polygon's centre just enough that every sample is
+    inside (resampling a loop that touches an edge can put a sample a little outside)."""
+    centre = poly.vertices.mean(axis=0)
+    for shrink in (0.0, 1e-4, 1e-3, 3e-3, 1e-2, 3e-2, 0.1):
+        samples = centre + (1.0 - shrink) * (stroke.samples - centre)
+        if float(poly.violation(samples).max()) <= 0.0:
+            return Stroke(samples, stroke.period)
+    raise ValueError("the stroke cannot be pulled inside the polygon")
 
 
 def _merged_minima(minima) -> list[dict]:
@@ -238,7 +250,7 @@ def run(out: Path, settings: Settings = Settings(), workers: int | None = None,
     dmin = 0.02 * d_speed
     targets = np.geomspace(dmin, d_speed, settings.frontier_points)
     fr = trace_frontier(replace(problems["paper"], objective="distance", distance=dmin), start,
-                        targets, settings.nodes, settings.max_iter,
+                        targets, settings.nodes, settings.frontier_max_iter,
                         progress=lambda i, r: say(
                             f"  frontier point {i + 1}/{len(targets)}: d = {targets[i]:.4g}, "
                             f"W = {r.W:.6g} ({r.status.name})"))
@@ -262,8 +274,8 @@ def run(out: Path, settings: Settings = Settings(), workers: int | None = None,
     conv = []
     for n in settings.convergence_nodes:
         say(f"convergence in the number of nodes: N = {n}")
-        r = optimize_stroke(problems["speed"], best_strokes["speed"].resampled(n), nodes=n,
-                            max_iter=settings.max_iter)
+        r = optimize_stroke(problems["speed"], _inside(best_strokes["speed"].resampled(n), poly),
+                            nodes=n, max_iter=settings.max_iter)
         conv.append({"nodes": n, "discrete": r.discrete_value, "continuous": r.value,
                      "D": abs(r.D), "status": r.status.name})
     for prev, c in zip(conv, conv[1:], strict=False):
@@ -322,20 +334,39 @@ def markdown(rep: dict) -> str:
     ss, ob = rep["small_stroke"], rep["objectives"]
     at = ", ".join(f"({a[0]:.3f}, {a[1]:.3f})" for a in ss["at"])
     fr = rep["frontier"]
-    ratios = np.array(fr["W"]) / np.abs(np.array(fr["d"]))
+    conv_fr = [i for i, ok in enumerate(fr.get("converged", [True] * len(fr["d"]))) if ok]
+    ratios = np.array([fr["W"][i] / abs(fr["d"][i]) for i in conv_fr])
     # evidence that W/D has no finite minimiser: the optimiser shrinks the stroke (its D is
     # tiny next to the speed optimum's) and W*(d)/d rises along the frontier
     shrinking = abs(ob["paper"]["D"]) < 0.01 * abs(ob["speed"]["D"])
     paper_degenerate = ob["paper"]["status"] == "DEGENERATE" or (
-        shrinking and fr["paper_index"] == 0 and bool(np.all(np.diff(ratios) > 0)))
+        shrinking and bool(np.all(np.diff(ratios) > 0)))
+    quick = rep.get("mode") == "quick"
+    st = rep["settings"]
     lines = [
         "# Ross (2006), reproduced by geoflap",
         "",
+    ]
+    if quick:
+        lines += [
+            f"**Quick mode** (`geoflap reproduce --quick`): {st['nodes']} nodes as in the full "
+            f"job, but each scan is one random start plus a warm start from the optimum that "
+            f"the full job computed and geoflap ships (`geoflap/jobs/data/`), with fewer "
+            f"iterations ({st['max_iter']} speed, {st['paper_max_iter']} paper, "
+            f"{st['distance_max_iter']} distance), {st['frontier_points']} frontier points and a "
+            f"{st['grid']} x {st['grid']} small-stroke grid. The numbers are those of the "
+            "strokes it found, each with its status; run `geoflap reproduce` for the full job.",
+            "",
+        ]
+    lines += [
         f"Parameters: flapper4, a = {rep['parameters']['a']}, b/a = "
         f"{rep['parameters']['b_over_a']}, c = {rep['parameters']['c']}, rho_s = rho_f = 1, "
         f"T = 1, admissible region {rep['parameters']['polygon']}. Torque cost "
         "W = integral |tau|^2 dt. Run time "
-        f"{rep['seconds']:.0f} s.",
+        f"{rep['seconds']:.0f} s. Every stroke is shown swimming forward (D > 0; its reverse "
+        "swims backward at the same cost) and starts at its balanced phase (the start that "
+        "makes the middle joint's overshoot beyond D and its dip below the start both as "
+        "large as possible, as the paper's Fig. 6(b) shows both).",
         "",
         "## What the paper's objective does",
         "",
@@ -357,35 +388,70 @@ def markdown(rep: dict) -> str:
         "",
         "![small-stroke limit](smallstroke.png)",
         "",
+        "### The effort-displacement frontier",
+        "",
+        "Least effort W*(d) for displacement d per stroke (distance objective, continuation "
+        "in d from the best small stroke). Only converged points that meet their d are "
+        "frontier points; others are marked and not drawn on the curve.",
+        "",
+        "| d | W* | W*/d | status |",
+        "|---|---|---|---|",
+    ]
+    for i, (d, w, status) in enumerate(zip(fr["d"], fr["W"], fr["status"], strict=True)):
+        mark = "" if i in conv_fr else " (not on the frontier)"
+        lines.append(f"| {abs(d):.4g} | {w:.6g} | {w / abs(d):.6g} | {status}{mark} |")
+    lines += [
+        "",
+        f"Small-stroke slope (the limit of W*/d as d -> 0): {fr['small_stroke_slope']:.6g}.",
+        "",
         "![frontier](frontier.png)",
         "",
         "## Optima of each objective (multistart, re-evaluated from the saved strokes)",
         "",
-        "| objective | value | delta = W/D | D | W | period | status |",
-        "|---|---|---|---|---|---|---|",
+        f"The distance objective's target is **D0 = {rep['distance_target']:.6g}** (half the "
+        "speed optimum's D).",
+        "",
+        "| objective | value | delta = W/D | D | W | period | starts | status |",
+        "|---|---|---|---|---|---|---|---|",
     ]
     for name, o in ob.items():
         lines.append(f"| {name} | {o['value']:.6g} | {o['delta']:.6g} | {o['D']:.5f} | "
-                     f"{o['W']:.6g} | {o['period']:.4g} | {o['status']} |")
+                     f"{o['W']:.6g} | {o['period']:.4g} | {o.get('starts', '')} | "
+                     f"{o['status']} |")
     lines += ["", "Value: paper W/|D| at T = 1; speed U^3 W_1/D^4 at U = 1 (T = D/U); distance "
               "W at T = 1 for the prescribed D.", ""]
     for name, o in ob.items():
         lines += [f"### Ranked local minima, {name}", "",
-                  "| rank | value | D | members | status |", "|---|---|---|---|---|"]
+                  "A loop and its reverse (same value, opposite D) are one minimum.", "",
+                  "| rank | value | D | starts | status |", "|---|---|---|---|---|"]
         target = rep.get("distance_target") if name == "distance" else None
         for k, mn in enumerate(o["minima"], 1):
-            note = ""
+            note = " (with its reverse: +-D)" if mn.get("with_reverse") else ""
             if target and abs(mn["D"] / target - 1) > 0.01:
-                note = f" (misses D0 = {target:.4g}: not a solution)"
+                note += f" (misses D0 = {target:.4g}: not a solution)"
             lines.append(f"| {k} | {mn['value']:.6g} | {mn['D']:.5f} | {mn['members']} | "
                          f"{mn['status']}{note} |")
         lines.append("")
+    conv = rep["convergence"]
     lines += ["## Convergence in the number of time nodes (speed objective)", "",
-              "| N | discrete | continuous | D | status |", "|---|---|---|---|---|"]
-    for c in rep["convergence"]:
+              "Each N warm-started from the speed optimum resampled to N nodes. 'change': the "
+              "relative change of the continuous value from the previous N.", "",
+              "| N | discrete | continuous | change | D | status |",
+              "|---|---|---|---|---|---|"]
+    for c in conv:
+        change = f"{c['change']:.2e}" if c.get("change") is not None else ""
         lines.append(f"| {c['nodes']} | {c['discrete']:.6g} | {c['continuous']:.6g} | "
-                     f"{c['D']:.5f} | {c['status']} |")
-    lines += ["", "## The speed optimum as in the paper's figures", ""]
+                     f"{change} | {c['D']:.5f} | {c['status']} |")
+    if len(conv) >= 2 and conv[-1].get("change") is not None:
+        last = conv[-1]["change"]
+        lines += ["", f"The last doubling step changes the value by {last:.1e} relative"
+                  + (": converged to that level." if last < 1e-3 else
+                     ": not yet converged to 1e-3; more nodes would lower it further.")]
+    lines += ["", "## The speed optimum as in the paper's figures", "",
+              f"Every figure below shows the same stroke (`speed/best.json`, D = "
+              f"{rep.get('figure_D', abs(ob['speed']['D'])):.4g} a). Hatched in Fig. 4: shapes "
+              "where two links overlap (the diamond is the thin-link limit of the "
+              "collision-free set).", ""]
     for f in rep["figures"]:
         if f.startswith(("fig", "swim")):
             lines.append(f"![{f}]({f})")
