@@ -109,6 +109,28 @@ def _warm(settings: Settings, objective: str, problem: Problem, seed: int) -> li
     return [best, *initial_strokes(problem, settings.starts, seed, settings.nodes)]
 
 
+def _frontier(problem: Problem, start: Stroke, targets: np.ndarray, settings: Settings,
+              speed_optimum: Stroke, progress):
+    """The frontier at ``targets``: continuation from ``start`` up to the last target but
+    one, and the last (the speed optimum's ``d``) warm-started from the speed optimum, which
+    lies on the frontier there (it minimises ``W_1/D^4``, so no loop with its ``D`` has a
+    smaller ``W_1``)."""
+    from geoflap.analysis.frontier import Frontier
+
+    head = trace_frontier(problem, start, targets[:-1], settings.nodes,
+                          settings.frontier_max_iter, progress=progress)
+    last = optimize_stroke(replace(problem, distance=float(targets[-1])), speed_optimum,
+                           nodes=settings.nodes, max_iter=settings.frontier_max_iter)
+    progress(len(targets) - 1, last)
+    results = (*head.results, last)
+    C = np.array([r.W for r in results])
+    d = np.array([r.D for r in results])
+    return Frontier(d=d, W=C, strokes=tuple(r.stroke for r in results),
+                    status=tuple(r.status.name for r in results),
+                    paper_index=int(np.argmin(C / np.abs(d))),
+                    speed_index=int(np.argmin(C / np.abs(d) ** 4)), results=results)
+
+
 def _inside(stroke: Stroke, poly) -> Stroke:
     """The stroke, contracted towards the polygon's centre just enough that every sample is
     inside (resampling a loop that touches an edge can put a sample a little outside)."""
@@ -249,11 +271,12 @@ def run(out: Path, settings: Settings = Settings(), workers: int | None = None,
     start = optimal_small_stroke(MODEL, centre, 0.05, params, 1.0, "torque", settings.nodes)
     dmin = 0.02 * d_speed
     targets = np.geomspace(dmin, d_speed, settings.frontier_points)
-    fr = trace_frontier(replace(problems["paper"], objective="distance", distance=dmin), start,
-                        targets, settings.nodes, settings.frontier_max_iter,
-                        progress=lambda i, r: say(
-                            f"  frontier point {i + 1}/{len(targets)}: d = {targets[i]:.4g}, "
-                            f"W = {r.W:.6g} ({r.status.name})"))
+    def said(i: int, r) -> None:
+        say(f"  frontier point {i + 1}/{len(targets)}: d = {targets[i]:.4g}, W = {r.W:.6g} "
+            f"({r.status.name})")
+
+    fr = _frontier(replace(problems["paper"], objective="distance", distance=dmin), start,
+                   targets, settings, best_strokes["speed"], said)
     on = [r.status == Status.CONVERGED and abs(r.D - t) <= 1e-2 * t
           for r, t in zip(fr.results, targets, strict=True)]
     report["frontier"] = {
