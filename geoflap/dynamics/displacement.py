@@ -190,8 +190,10 @@ def _magnus_increments(
     of ``steps`` equal steps over one period (..., steps, 3), ``X`` at the Gauss points."""
     h = 1.0 / steps
     c = np.array([0.5 - np.sqrt(3) / 6, 0.5 + np.sqrt(3) / 6])
-    times = ((np.arange(steps)[:, None] + c) * h).ravel()
-    pos, vel = fourier.interpolate(th, times, derivative=True)
+    # the Gauss points of all steps are two shifted uniform grids: one FFT each
+    (p0, v0), (p1, v1) = (fourier.interpolate_grid(th, steps, ci, derivative=True) for ci in c)
+    pos = np.stack([p0, p1], axis=-2).reshape(*th.shape[:-2], 2 * steps, th.shape[-1])
+    vel = np.stack([v0, v1], axis=-2).reshape(*th.shape[:-2], 2 * steps, th.shape[-1])
     X = body_velocity(reduce(m, pos, params, fr).A, vel, fr.rows)
     X = X.reshape(*th.shape[:-2], steps, 2, 3)
     X1, X2 = X[..., 0, :], X[..., 1, :]
@@ -216,10 +218,12 @@ def holonomy(
     steps = max(4 * th.shape[-2], 512) if steps is None else int(steps)
     if steps < 1:
         raise ValueError(f"steps must be a positive integer, got {steps}")
-    increments = _magnus_increments(m, fr, params, th, steps)
-    g = np.zeros(th.shape[:-2] + (3,))
-    for k in range(steps):
-        g = se2.compose(g, increments[..., k, :])
+    inc = _magnus_increments(m, fr, params, th, steps)
+    while inc.shape[-2] > 1:  # the ordered product g_1 g_2 ... by pairs (associative)
+        if inc.shape[-2] % 2:
+            inc = np.concatenate([inc, np.zeros(inc.shape[:-2] + (1, 3))], axis=-2)
+        inc = se2.compose(inc[..., 0::2, :], inc[..., 1::2, :])
+    g = inc[..., 0, :]
     points = {}
     l = params.l
     for name in fr.module.POINTS:

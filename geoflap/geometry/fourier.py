@@ -53,6 +53,25 @@ def interpolate(
     return values, deriv
 
 
+def interpolate_grid(
+    samples: np.ndarray, m: int, shift: float = 0.0, derivative: bool = False
+) -> np.ndarray | tuple[np.ndarray, np.ndarray]:
+    """The interpolant (period 1) at the shifted uniform grid ``t_j = (j + shift)/m``,
+    ``j = 0..m-1``: values (..., m, d), by one FFT of length ``m`` (the same numbers as
+    :func:`interpolate` at those times, in ``O(m log m)`` instead of ``O(m N)``)."""
+    samples = np.asarray(samples, dtype=float)
+    coef, _ = _spectrum(samples)
+    k = np.arange(coef.shape[-2])
+    if m < k.size:
+        return interpolate(samples, (np.arange(m) + shift) / m, 1.0, derivative)
+    a = coef * np.exp(2j * np.pi * k * shift / m)[:, None]
+    values = np.real(np.fft.ifft(a, n=m, axis=-2)) * m
+    if not derivative:
+        return values
+    deriv = np.real(np.fft.ifft(a * (2j * np.pi * k)[:, None], n=m, axis=-2)) * m
+    return values, deriv
+
+
 def resample(samples: np.ndarray, n: int) -> np.ndarray:
     """The same interpolant sampled at ``n`` equally spaced times."""
     samples = np.asarray(samples, dtype=float)

@@ -277,7 +277,7 @@ def run(out: Path, settings: Settings = Settings(), workers: int | None = None,
 
     fr = _frontier(replace(problems["paper"], objective="distance", distance=dmin), start,
                    targets, settings, best_strokes["speed"], said)
-    on = [r.status == Status.CONVERGED and abs(r.D - t) <= 1e-2 * t
+    on = [bool(r.status == Status.CONVERGED and abs(r.D - t) <= 1e-2 * t)
           for r, t in zip(fr.results, targets, strict=True)]
     report["frontier"] = {
         "d": fr.d.tolist(), "W": fr.W.tolist(), "status": list(fr.status),
@@ -438,7 +438,7 @@ def markdown(rep: dict) -> str:
         "|---|---|---|---|---|---|---|---|",
     ]
     for name, o in ob.items():
-        lines.append(f"| {name} | {o['value']:.6g} | {o['delta']:.6g} | {o['D']:.5f} | "
+        lines.append(f"| {name} | {o['value']:.6g} | {o['delta']:.6g} | {o['D']:.5g} | "
                      f"{o['W']:.6g} | {o['period']:.4g} | {o.get('starts', '')} | "
                      f"{o['status']} |")
     lines += ["", "Value: paper W/|D| at T = 1; speed U^3 W_1/D^4 at U = 1 (T = D/U); distance "
@@ -452,7 +452,7 @@ def markdown(rep: dict) -> str:
             note = " (with its reverse: +-D)" if mn.get("with_reverse") else ""
             if target and abs(mn["D"] / target - 1) > 0.01:
                 note += f" (misses D0 = {target:.4g}: not a solution)"
-            lines.append(f"| {k} | {mn['value']:.6g} | {mn['D']:.5f} | {mn['members']} | "
+            lines.append(f"| {k} | {mn['value']:.6g} | {mn['D']:.5g} | {mn['members']} | "
                          f"{mn['status']}{note} |")
         lines.append("")
     conv = rep["convergence"]
@@ -467,7 +467,8 @@ def markdown(rep: dict) -> str:
                      f"{change} | {c['D']:.5f} | {c['status']} |")
     if len(conv) >= 2 and conv[-1].get("change") is not None:
         last = conv[-1]["change"]
-        lines += ["", f"The last doubling step changes the value by {last:.1e} relative"
+        lines += ["", f"The last step (N = {conv[-2]['nodes']} -> {conv[-1]['nodes']}) changes "
+                  f"the value by {last:.1e} relative"
                   + (": converged to that level." if last < 1e-3 else
                      ": not yet converged to 1e-3; more nodes would lower it further.")]
     lines += ["", "## The speed optimum as in the paper's figures", "",

@@ -801,7 +801,7 @@ def plot_frontier(frontier, slope: float, cost: str = "torque", period: float = 
     ax.set_xlabel(r"displacement per stroke $d$ (units of $a$)")
     ax.set_ylabel(rf"least effort per stroke ${sym}^*$ (T = {period:g})")
     ax.set_title((title or "effort-displacement frontier")
-                 + f"\n$p$: the power in ${sym}/d^p$ ($p = 1$ the paper's ratio, $p = {p}$ the "
-                 "effort per distance at a fixed mean speed)", fontsize=9)
+                 + f"\n$p$ = power of $d$ in ${sym}/d^p$: 1 the paper's ratio, {p} the effort "
+                 "per distance at a fixed speed", fontsize=8.5)
     ax.legend(fontsize=7.5, loc="upper left")
     return ax
