@@ -155,8 +155,10 @@ def relax(model, params, polygon, grid, refine, metric, mus, solver, no_bound, s
         bound = certified_bound(relaxation=rel, rigorous=False if sampled else None,
                                 progress=say)
     seed_files = []
-    say("seed strokes from the optimal regions")
-    seeds = [(k, region, extract_seed(region)) for k, region in enumerate(front.regions)]
+    seeds = []
+    for k, region in enumerate(front.regions):
+        say(f"seed stroke {k + 1}/{len(front.regions)} from the optimal regions")
+        seeds.append((k, region, extract_seed(region)))
     for k, region, seed in seeds:
         if seed is None:
             continue

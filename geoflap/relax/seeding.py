@@ -163,6 +163,10 @@ def extract_seed(region: Region, level: float = 0.5, n: int = 256, timing: str |
     else:
         samples, shrink = candidate(check_int(harmonics, "harmonics", 1))
     stroke = Stroke(samples, period)
+    # D is a property of the path (reparametrisation invariant), so the loop before retiming
+    # has the D of the retimed one (to the retiming's interpolation error); it has 16-32x
+    # fewer samples, which matters for SE(2) models, whose D is a holonomy integral
+    d_loop = stroke_displacement(field, stroke.samples)
     count = 1 << min(13, max(10, math.ceil(math.log2(64 * harmonics))))  # 64 per mode
     with warnings.catch_warnings():
         # the retimed loop has more harmonics than K; 64 samples per mode resolve its speed to
@@ -175,13 +179,14 @@ def extract_seed(region: Region, level: float = 0.5, n: int = 256, timing: str |
     moved, s2 = _shrink_into(stroke.samples, mesh.polygon, centre, margin)
     if s2 < 1.0:
         stroke, shrink = Stroke(moved, period), shrink * s2
+        d_loop = stroke_displacement(field, stroke.samples)  # another loop: its own D
     if timing == "metric":
         speed = stroke.speed("metric", field.model, field.params)
     else:
         speed = stroke.speed("euclidean")
     spread = float((speed.max() - speed.min()) / speed.mean())
-    return Seed(stroke, region.mu, region.direction, d_region,
-                stroke_displacement(field, stroke.samples), stroke_length(field, stroke),
+    return Seed(stroke, region.mu, region.direction, d_region, d_loop,
+                stroke_length(field, stroke),
                 shrink, harmonics, timing, spread)
 
 
