@@ -159,6 +159,8 @@ def frontier(model, params, cost, period, polygon, dmin, dmax, points, nodes, ma
     good = np.array([r.status == Status.CONVERGED
                      and abs(r.D - t) <= DISTANCE_RTOL * abs(t)
                      for r, t in zip(res.results, targets, strict=True)])
+    if out is not None:
+        out.mkdir(parents=True, exist_ok=True)
     files = ([str(s.save(out / f"frontier_{k:02d}.json")) for k, s in enumerate(res.strokes)]
              if out is not None else [None] * len(res.strokes))
     table = [{"d": float(t), "D": float(d), "W": float(w), "W_over_d": float(w / abs(d)),

@@ -17,6 +17,7 @@ stderr naming the bad value and what is allowed, never a traceback.
 
 from __future__ import annotations
 
+import contextlib
 import functools
 import hashlib
 import json
@@ -59,14 +60,16 @@ def fail(message: str, code: int = EXIT_USAGE) -> NoReturn:
 
 # ---------------------------------------------------------------------------- output paths
 def output_path(path: str | os.PathLike[str], option: str = "--out", *,
-                suffixes: Iterable[str] | None = None, folder: bool = False) -> Path:
-    """Check an output path and create its folder; every command's outputs pass here.
+                suffixes: Iterable[str] | None = None, folder: bool = False,
+                create: bool = False) -> Path:
+    """Check an output path before any work; every command's outputs pass here.
 
-    ``folder``: the path is a folder to write into (created); otherwise a file whose suffix
-    is one of ``suffixes`` (case-insensitive), whose parent folder is created. Fails (exit 2)
-    naming ``option`` when the suffix is not allowed, the path is a folder where a file is
-    wanted or a file where a folder is wanted, a parent is an existing file, or the folder
-    cannot be created or written.
+    ``folder``: the path is a folder to write into; otherwise a file whose suffix is one of
+    ``suffixes`` (case-insensitive). Fails (exit 2) naming ``option`` when the suffix is not
+    allowed, the path is a folder where a file is wanted or a file where a folder is wanted,
+    a parent is an existing file, or the folder cannot be created or written. The folder is
+    created to prove that it can be, and removed again unless ``create`` (the writer creates
+    it when it writes, so a command that fails later leaves nothing behind).
     """
     p = Path(path)
     shown = str(p)
@@ -89,12 +92,18 @@ def output_path(path: str | os.PathLike[str], option: str = "--out", *,
                 fail(f"{option} {shown!r}: {str(parent)!r} is a file, so no folder can be "
                      f"created inside it; choose another path")
             break
+    made = [d for d in [target, *target.parents] if not d.exists()]
     try:
         target.mkdir(parents=True, exist_ok=True)
     except OSError as exc:
         fail(f"{option} {shown!r}: cannot create the folder {str(target)!r} "
              f"({exc.strerror or exc})")
-    if not os.access(target, os.W_OK | os.X_OK):
+    writable = os.access(target, os.W_OK | os.X_OK)
+    if not create:
+        for d in made:  # deepest first
+            with contextlib.suppress(OSError):
+                d.rmdir()
+    if not writable:
         fail(f"{option} {shown!r}: the folder {str(target)!r} is not writable")
     return p
 

@@ -38,9 +38,9 @@ def derive(check: bool, out: Path | None, latex: Path | None) -> None:
     from geoflap.model.derive.generate import DEFAULT_OUT, run
 
     if latex is not None:
-        output_path(latex, "--latex", suffixes=(".tex",))
+        output_path(latex, "--latex", suffixes=(".tex",), create=True)
     if out is not None:
-        output_path(out, "--out", folder=True)
+        output_path(out, "--out", folder=True, create=True)
     sys.exit(run(check=check, out=out or DEFAULT_OUT, latex=latex))
 
 

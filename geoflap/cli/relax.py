@@ -154,6 +154,8 @@ def relax(model, params, polygon, grid, refine, metric, mus, solver, no_bound, s
     if not no_bound:
         bound = certified_bound(relaxation=rel, rigorous=False if sampled else None,
                                 progress=say)
+    if out is not None:
+        out.mkdir(parents=True, exist_ok=True)
     seed_files = []
     seeds = []
     for k, region in enumerate(front.regions):

@@ -634,7 +634,8 @@ def animate(
     Stroke ``j`` starts at ``g(T)^j`` (the net motion composed once per period). The movie
     has ``strokes * frames_per_stroke + 1`` frames (the last at ``t = strokes T``). The
     suffix of ``path`` chooses the format: ``.gif`` (Pillow) or ``.mp4`` (needs ``ffmpeg``
-    on ``PATH``). Written to a temporary file beside ``path``, then renamed. Returns ``path``.
+    on ``PATH``). Written to a temporary file beside ``path`` (its folder created), then
+    renamed. Returns ``path``.
     """
     m = get_model(model)
     stroke = _check_stroke(stroke)
@@ -652,9 +653,7 @@ def animate(
     if suffix == ".mp4" and shutil.which(plt.rcParams["animation.ffmpeg_path"]) is None:
         raise RuntimeError(f"writing {str(out)!r} needs ffmpeg on PATH (not found); install "
                            f"it (e.g. 'apt-get install ffmpeg') or write a .gif instead")
-    if not out.parent.is_dir():
-        raise FileNotFoundError(f"cannot write the movie to {str(out)!r}: the folder "
-                                f"{str(out.parent)!r} does not exist")
+    out.parent.mkdir(parents=True, exist_ok=True)  # as save_figure: the folder on writing
     motion = lab_motion(m, stroke, params, per)
     net = motion.g[-1]
     starts = [np.zeros(3)]
@@ -771,8 +770,8 @@ def plot_frontier(frontier, slope: float, cost: str = "torque", period: float = 
 
     ``frontier``: a :class:`geoflap.analysis.frontier.Frontier`; ``converged`` (K,) bool:
     the points that are on the frontier (default: status ``CONVERGED``); the others are
-    drawn as crosses outside the curve. A minimiser at an end of the sampled range is
-    labelled so: the true minimum then lies at or beyond that end.
+    marked by crosses on the ``d`` axis, with no effort value. A minimiser at an end of the
+    sampled range is labelled so: the true minimum then lies at or beyond that end.
     """
     ax = _new_axes(ax, (5.6, 4.2))
     ad, C = np.abs(frontier.d), np.asarray(frontier.W, float)
@@ -795,9 +794,9 @@ def plot_frontier(frontier, slope: float, cost: str = "torque", period: float = 
 
         mark(1, "s", "C3", "paper $p = 1$")
         mark(p, "D", "C2", f"speed $p = {p}$")
-    if (~ok).any():
-        ax.plot(ad[~ok], np.minimum(C[~ok], 2 * C[ok].max() if ok.any() else C[~ok]), "x",
-                color="0.4", ms=8, label="not converged (not on the frontier)")
+    if (~ok).any():  # their effort is not a frontier value: marked on the d axis only
+        ax.plot(ad[~ok], np.zeros(int((~ok).sum())), "x", color="0.4", ms=8, clip_on=False,
+                label="not converged at this $d$ (no frontier value)")
     ax.set_xlabel(r"displacement per stroke $d$ (units of $a$)")
     ax.set_ylabel(rf"least effort per stroke ${sym}^*$ (T = {period:g})")
     ax.set_title((title or "effort-displacement frontier")

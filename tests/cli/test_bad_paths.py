@@ -102,10 +102,10 @@ def test_derive_latex_path_is_checked(tmp_path):
     assert r.exit_code == EXIT_USAGE and "unsupported format '.pdf'" in r.output
 
 
-def test_validator_creates_the_folder_and_accepts_good_paths(tmp_path):
+def test_validator_accepts_good_paths_and_leaves_nothing_behind(tmp_path):
     p = output_path(tmp_path / "a" / "b" / "fig.PNG", suffixes=(".png",))
-    assert p.parent.is_dir()
-    q = output_path(tmp_path / "c" / "d", folder=True)
+    assert p.name == "fig.PNG" and not (tmp_path / "a").exists()  # probed, then removed
+    q = output_path(tmp_path / "c" / "d", folder=True, create=True)
     assert q.is_dir()
     with pytest.raises(CommandError) as err:
         output_path(q, suffixes=(".png",))
