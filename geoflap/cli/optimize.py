@@ -212,8 +212,11 @@ def optimize(model, params, objective, cost, distance, speed, period, starts, se
     }
     verdict = None
     if missed:
+        why = (f"the SCP met D = D0 at its {nodes} nodes, but the stroke's interpolant "
+               f"misses it by {abs(best.D / distance - 1):.1%}: raise --nodes"
+               if finished else best.status.value)
         verdict = (f"the best result misses the target D0 = {distance:g}: D = {best.D:.6g} "
-                   f"({best.status.value}); do not use it as an optimum of this problem")
+                   f"({why}); do not use it as an optimum of this problem")
     elif not finished:
         verdict = (f"the best result did not converge ({best.status.value}); raise --max-iter "
                    f"or --starts")

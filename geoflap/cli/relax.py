@@ -67,7 +67,7 @@ def _figure(front, bound, model, params, polygon, path: Path) -> list[Path]:
     ax_f.set_xlim(0, longest * 1.03)
     ax_f.set_ylim(0, None)
     ax_f.grid(alpha=0.3)
-    ax_f.legend(fontsize=8, loc="lower right")
+    ax_f.legend(fontsize=8, loc="upper left")  # the frontier runs low and to the right
     ax_f.set_title(f"displacement-length frontier ({front.mesh.triangles.shape[0]} triangles)",
                    fontsize=11)
     curvature_map(model, params, polygon=polygon, n=241, ax=ax_m)

@@ -256,7 +256,8 @@ def test_cli_json_and_best_stroke_evaluates_to_the_same_D(reference, tmp_path):
     r = run("optimize", *CLI_SMALL, "--workers", "1", "--out", str(out), "--json")
     assert r.exit_code == 0, r.output
     summary = json.loads(r.stdout)
-    assert set(summary) == {"objective", "value", "delta", "D", "W", "status", "stroke_file"}
+    assert set(summary) == {"objective", "value", "delta", "D", "W", "status", "stroke_file",
+                            "converged", "target_D"}
     assert summary["objective"] == "speed"
     assert summary["value"] == reference.best.value
     assert summary["status"] == reference.best.status.value
@@ -281,8 +282,14 @@ def test_cli_json_and_best_stroke_evaluates_to_the_same_D(reference, tmp_path):
 def test_cli_distance_objective(tmp_path):
     r = run("optimize", "--objective", "distance", "--distance", "0.3", "--period", "2",
             *CLI_SMALL, "--starts", "2", "--workers", "1", "--out", str(tmp_path), "--json")
-    assert r.exit_code == 0, r.output
     summary = json.loads(r.stdout)
+    # at 16 nodes the interpolant's D misses D0 = 0.3 by ~2 % (the discrete D meets it):
+    # written, marked, and exit 1 (geoflap.cli.optimize.DISTANCE_RTOL = 1 %)
+    missed = abs(summary["D"] / 0.3 - 1) > 0.01
+    assert r.exit_code == (1 if missed else 0), r.output
+    assert summary["converged"] is not missed and summary["target_D"] == 0.3
+    if missed:
+        assert "raise --nodes" in r.output
     e = json.loads(run("evaluate", "--stroke", summary["stroke_file"], "--json").stdout)
     assert e["period"] == 2.0
     assert e["E"] == pytest.approx(summary["value"], rel=1e-9)  # distance: C at period T

@@ -239,7 +239,7 @@ def test_cli_writes_frontier_bound_seeds_and_figure(tmp_path):
     r = CliRunner().invoke(main, ["relax", "--grid", "13", "--refine", "0", "--mus", "2",
                                   "--out", str(out), "--json"], catch_exceptions=False)
     assert r.exit_code == 0, r.output
-    data = json.loads(r.output)
+    data = json.loads(r.stdout)
     assert {"frontier", "bound", "seeds"} <= set(data)
     assert all({"mu", "D", "length"} <= set(p) for p in data["frontier"])
     assert data["bound"]["verified"] and data["bound"]["rigorous"]
@@ -254,4 +254,9 @@ def test_cli_writes_frontier_bound_seeds_and_figure(tmp_path):
     assert text.exit_code == 0 and "D/L" in text.output
     sampled = CliRunner().invoke(main, ["relax", "--grid", "13", "--refine", "0", "--mus", "2",
                                         "--sampled", "--out", str(out)])
-    assert sampled.exit_code == 0 and "per-triangle bounds sampled" in sampled.output
+    assert sampled.exit_code == 0 and "per-triangle maxima sampled" in sampled.stdout
+    # only the rigorous bound is called certified
+    assert "estimated <=" in sampled.stdout and "certified" not in sampled.stdout
+    assert "certified <=" in CliRunner().invoke(main, [
+        "relax", "--grid", "13", "--refine", "0", "--mus", "1", "--quiet",
+        "--out", str(out)]).stdout
