@@ -165,6 +165,9 @@ def optimize(model, params, objective, cost, distance, speed, period, starts, se
 
         _at_least(relax_grid, "--relax-grid", 9, "grid points of the relaxation")
         _at_least(relax_mus, "--relax-mus", 1, "frontier weights of the relaxation")
+        if progress:
+            click.echo(f"seeds: convex relaxation on a {relax_grid}-point grid, {relax_mus} "
+                       f"weights per direction ...", err=True)
         try:
             initial = relax_seeds(model, problem.polygon, relax_grid, "metric", relax_mus,
                                   params, n=max(nodes, 64))
