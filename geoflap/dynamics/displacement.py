@@ -192,8 +192,10 @@ def _magnus_increments(
     of ``steps`` equal steps over one period (..., steps, 3), ``X`` at the Gauss points."""
     h = 1.0 / steps
     c = np.array([0.5 - np.sqrt(3) / 6, 0.5 + np.sqrt(3) / 6])
-    times = ((np.arange(steps)[:, None] + c) * h).ravel()
-    pos, vel = fourier.interpolate(th, times, derivative=True)
+    # the Gauss points of all steps are two shifted uniform grids: one FFT each
+    (p0, v0), (p1, v1) = (fourier.interpolate_grid(th, steps, ci, derivative=True) for ci in c)
+    pos = np.stack([p0, p1], axis=-2).reshape(*th.shape[:-2], 2 * steps, th.shape[-1])
+    vel = np.stack([v0, v1], axis=-2).reshape(*th.shape[:-2], 2 * steps, th.shape[-1])
     X = fr.group.body_velocity(reduce(m, pos, params, fr).A, vel)
     X = X.reshape(*th.shape[:-2], steps, 2, 3)
     X1, X2 = X[..., 0, :], X[..., 1, :]

@@ -163,6 +163,13 @@ def _general_integrands(m: Model, fr, row: int, th: np.ndarray, vel: np.ndarray,
     return out
 
 
+def _length_scale(m: Model, params: LinkParams) -> float:
+    """The model's length scale: the (largest) link semi-axis ``a``."""
+    rp = m.resolve_params(params)
+    links = getattr(rp, "links", None)
+    return float(max(link.a for link in links)) if links else float(rp.a)
+
+
 def _rotation_frame(m: Model):
     for fr in m.frames.values():
         if "beta" in fr.rows:
@@ -286,8 +293,10 @@ def evaluate(
         tau = discrete_torques(m, flat, Tf, params)
         W = Tf * np.mean(np.sum(tau**2, axis=-1), axis=-1)
     shape = th.shape[:-2]
-    extent = np.ptp(flat, axis=-2).max(axis=-1)
-    degenerate = np.abs(D) <= DEGENERATE_RTOL * np.maximum(extent, 1e-300) ** 2
+    # scale-aware: |D| against the loop's squared extent in units of the link length a, with
+    # the extent floored at sqrt(eps) (a point stroke's D is rounding, not displacement)
+    extent = np.maximum(np.ptp(flat, axis=-2).max(axis=-1), np.sqrt(np.finfo(float).eps))
+    degenerate = np.abs(D) <= DEGENERATE_RTOL * _length_scale(m, params) * extent**2
     absd = np.where(degenerate, 1.0, np.abs(D))
     violation = np.asarray(poly.curve_violation(flat, rfft=raw), dtype=float)
     fields = dict(

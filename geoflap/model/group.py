@@ -112,10 +112,14 @@ class Group:
         """Ordered product ``e_1 ... e_S`` of increments (..., S, 3), as ``(x, y, beta)``."""
         if self.commutative:
             return np.sum(increments, axis=-2)
-        g = np.zeros(increments.shape[:-2] + (3,))
-        for k in range(increments.shape[-2]):
-            g = _se2().compose(g, increments[..., k, :])
-        return g
+        inc = np.asarray(increments, dtype=float)
+        if inc.shape[-2] == 0:
+            return np.zeros(inc.shape[:-2] + (3,))
+        while inc.shape[-2] > 1:  # the ordered product by pairs (associative): log2(S) passes
+            if inc.shape[-2] % 2:
+                inc = np.concatenate([inc, np.zeros(inc.shape[:-2] + (1, 3))], axis=-2)
+            inc = _se2().compose(inc[..., 0::2, :], inc[..., 1::2, :])
+        return inc[..., 0, :]
 
     def net_rotation(self, g: np.ndarray) -> np.ndarray:
         """The rotation ``beta`` of net motions ``(..., 3)``."""
