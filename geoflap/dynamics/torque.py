@@ -189,7 +189,7 @@ def _energy_integrand(r: Reduced, vel: np.ndarray, T: np.ndarray) -> np.ndarray:
     v = vel / T[..., None, None]
     M = r.M
     if M.shape[-1] != 2:
-        return T * np.mean(np.einsum("...p,...pq,...q->...", v, M, v), axis=-1)
+        return T[..., None] * np.einsum("...p,...pq,...q->...", v, M, v)
     vmv = M[..., 0, 0] * v[..., 0] ** 2 + 2 * M[..., 0, 1] * v[..., 0] * v[..., 1] \
         + M[..., 1, 1] * v[..., 1] ** 2
     return T[..., None] * vmv
