@@ -56,12 +56,15 @@ from threadpoolctl import threadpool_limits
 
 from geoflap.admissible.region import diamond
 from geoflap.optimize import transcription as discrete
+from geoflap.optimize.options import Options
 from geoflap.optimize.scp import Problem, optimize_stroke
 from geoflap.stroke.stroke import Stroke
 
 MODEL = "flapper4"
 REL_GOAL = 1e-6
 SOLVERS = ("SCP", "SLSQP", "IPOPT", "IPOPT-s")
+#: the SCP on the bare discrete problem at fixed N (the peers solve that one)
+SCP_OPTIONS = Options(max_iter=300, continuous=False)
 
 # deterministic admissible ellipses (centre, radii, tilt), both directions; more starts than
 # listed come from experiments/_strokes.random_ellipses (seeded)
@@ -180,7 +183,8 @@ def _timed(fn):
 
 def run_scp(q0: np.ndarray, nodes: int) -> Run:
     problem = Problem(objective="speed", cost="torque")
-    r, t, c = _timed(lambda: optimize_stroke(problem, Stroke(q0), nodes=nodes, max_iter=300))
+    r, t, c = _timed(lambda: optimize_stroke(problem, Stroke(q0), nodes=nodes,
+                                             options=SCP_OPTIONS))
     return Run(np.array(r.stroke.samples), r.discrete_value, r.iterations, t, c,
                r.status.value)
 

@@ -16,6 +16,7 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
+from geoflap.optimize.options import Options
 from geoflap.optimize.scp import OptimizeResult, Problem, optimize_stroke
 from geoflap.stroke.stroke import Stroke
 
@@ -39,16 +40,19 @@ def trace_frontier(
     initial: Stroke,
     distances: np.ndarray,
     nodes: int | None = None,
-    max_iter: int = 150,
+    options: Options | None = None,
 ) -> Frontier:
-    """Continuation along ``distances`` (increasing ``|d|``), warm-started point to point."""
+    """Continuation along ``distances`` (increasing ``|d|``), warm-started point to point;
+    ``nodes`` and ``options`` as for :func:`geoflap.optimize.scp.optimize_stroke` (default
+    ``Options(max_iter=150)``)."""
+    opts = Options(max_iter=150) if options is None else options
     d = np.asarray(distances, dtype=float)
     if d.ndim != 1 or d.size < 2 or np.any(d == 0) or not np.all(np.isfinite(d)):
         raise ValueError(f"distances must be at least two finite non-zero values, got {d}")
     stroke, results = initial, []
     for target in d:
         res = optimize_stroke(replace(problem, objective="distance", distance=float(target)),
-                              stroke, nodes=nodes, max_iter=max_iter)
+                              stroke, nodes=nodes, options=opts)
         results.append(res)
         stroke = res.stroke
     C = np.array([r.W if problem.cost == "torque" else r.E for r in results])

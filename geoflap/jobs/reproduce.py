@@ -32,6 +32,7 @@ from geoflap.analysis.frontier import trace_frontier
 from geoflap.analysis.smallstroke import infimum, optimal_small_stroke
 from geoflap.dynamics.efficiency import evaluate
 from geoflap.model.params import PAPER
+from geoflap.optimize.options import Options
 from geoflap.optimize.scp import Problem, optimize_stroke
 from geoflap.stroke.stroke import Stroke
 
@@ -172,7 +173,7 @@ def run(out: Path, settings: Settings = Settings(), workers: int | None = None,
     dmin = 0.02 * d_speed
     fr = trace_frontier(replace(problems["paper"], objective="distance", distance=dmin), start,
                         np.geomspace(dmin, d_speed, settings.frontier_points),
-                        settings.nodes, settings.max_iter)
+                        settings.nodes, Options(max_iter=settings.max_iter))
     report["frontier"] = {
         "d": fr.d.tolist(), "W": fr.W.tolist(), "status": list(fr.status),
         "paper_index": fr.paper_index, "speed_index": fr.speed_index,
@@ -191,7 +192,8 @@ def run(out: Path, settings: Settings = Settings(), workers: int | None = None,
     # the polygon between its nodes)
     ellipse = Stroke.ellipse([0.4, 0.3], [0.6, 0.4], n=max(settings.convergence_nodes))
     for n in settings.convergence_nodes:
-        r = optimize_stroke(problems["speed"], ellipse, nodes=n, max_iter=settings.max_iter)
+        r = optimize_stroke(problems["speed"], ellipse, nodes=n,
+                           options=Options(max_iter=settings.max_iter))
         conv.append({"nodes": n, "discrete": r.discrete_value, "continuous": r.value,
                      "D": r.D, "status": r.status.name})
     report["convergence"] = conv

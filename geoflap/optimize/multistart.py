@@ -46,6 +46,7 @@ import numpy as np
 from geoflap.dynamics.displacement import MIN_SAMPLES, net_displacement
 from geoflap.io import atomic_write
 from geoflap.model.registry import get_model
+from geoflap.optimize.options import Options
 from geoflap.optimize.scp import OptimizeResult, Problem, Status, optimize_stroke
 from geoflap.stroke.stroke import Stroke
 from geoflap.validate import check_int
@@ -160,7 +161,7 @@ def run_start(problem: Problem, samples: Any, nodes: int | None, max_iter: int) 
     try:
         initial = Stroke(np.asarray(samples, dtype=float), problem.period)
         return _result_record(optimize_stroke(problem, initial, nodes=nodes,
-                                              max_iter=max_iter))
+                                              options=Options(max_iter=max_iter)))
     except Exception as exc:  # noqa: BLE001 (a failed start is recorded, not fatal)
         return {"error": f"{type(exc).__name__}: {exc}"}
 

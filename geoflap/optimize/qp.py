@@ -1,4 +1,4 @@
-"""The SCP's quadratic subproblem: one QP over the node shapes, its solvers and its model.
+"""The SCP's quadratic subproblem: one QP over the node shapes and its solver.
 
 Every SCP iteration of :mod:`geoflap.optimize.scp` solves
 
@@ -8,7 +8,7 @@ Every SCP iteration of :mod:`geoflap.optimize.scp` solves
 
 over ``d = (d_0, ..., d_{N-1})``, ``d_k`` the move of node ``k``. Every constraint but the
 last involves a single node: the feasible set is a product of small convex polygons (one per
-node) cut by one hyperplane. Two solvers, used together:
+node) cut by one hyperplane. One QP path (:meth:`NodeQP.solve`):
 
 * :func:`face_step`: a primal-dual active-set iteration that exploits that structure. On a
   working set each node keeps 0, 1 or 2 active rows, so the face is ``d = d0 + Z u`` with
@@ -16,17 +16,22 @@ node) cut by one hyperplane. Two solvers, used together:
   rows fixed; the reduced Newton system ``Z^T H Z`` is solved by Cholesky (which also tests
   that ``H`` is positive definite on the face), the dense row by a Schur complement, the
   multipliers per node. Warm-started from the last QP's active set it settles in a few
-  rounds, at a fraction of an ADMM solve's cost;
-* :class:`NodeQP`: one OSQP problem per run (fixed sparsity, updated in place, warm-started)
-  for the QPs whose active set the first cannot settle; its (loose) solution's active set is
-  then refined exactly (:func:`refine`, or :func:`face_step`).
+  rounds;
+* only when it does not settle, one OSQP problem per run (fixed sparsity, updated in place,
+  warm-started) on a convex version of ``H`` (:func:`convexify`) finds an active set, from
+  whose multipliers :func:`face_step` restarts. OSQP prints some notices to ``sys.stdout``
+  whatever its ``verbose`` setting; they are silenced around its calls only.
 
 Multipliers follow OSQP's convention ``H d + c + A^T y = 0`` (``y > 0`` at an upper bound).
 """
 
 from __future__ import annotations
 
+import contextlib
 import functools
+import io
+import sys
+import threading
 from collections.abc import Callable
 from dataclasses import dataclass
 
@@ -76,130 +81,120 @@ def _structure(n: int, m: int, G_bytes: bytes):
 
 
 class NodeQP:
-    """One OSQP problem reused across SCP iterations (fixed sparsity, warm-started).
+    """The QP of one SCP run: :func:`face_step` first, one reused OSQP problem (fixed
+    sparsity, updated in place, warm-started) to find a face when that does not settle.
 
-    Rows of ``A``: the trust-region box (identity, 2N), the polygon at every node
-    (block-diagonal ``G``), and one dense row (``grad D``).
+    Rows of ``A``: the box (identity, 2N), the polygon at every node (block-diagonal
+    ``G``), and one dense row (``grad D``). ``face_rounds``: rounds of :func:`face_step` from
+    the caller's guess; ``restart_rounds``: from OSQP's multipliers; ``eps``, ``max_iter``:
+    OSQP's tolerance and iteration cap (it only has to find the face).
     """
 
-    def __init__(self, n: int, G: np.ndarray):
+    def __init__(self, n: int, G: np.ndarray, face_rounds: int = 15, restart_rounds: int = 20,
+                 eps: float = 1e-4, max_iter: int = 1000):
         G = np.ascontiguousarray(G, dtype=float)
+        self.G = G
         self.pattern, self.p_rows, self.p_cols, A, self.row_slots = _structure(
             n, G.shape[0], G.tobytes())
         self.A = A.copy()  # its last row (grad D) is written in place
-        self.dense = self.A.toarray()  # every row, for the exact refinement
-        self.n_box = 2 * n
+        self.face_rounds, self.restart_rounds = int(face_rounds), int(restart_rounds)
+        self.eps, self.max_iter = float(eps), int(max_iter)
         self.polish = False
-        self.last: np.ndarray | None = None  # multipliers of the last QP (its active set)
-        self._solvers: dict[str, osqp.OSQP] = {}
+        self.osqp_calls = 0
+        self._solver: osqp.OSQP | None = None
 
-    #: ADMM settings, tried in order. OSQP's job here is the active set: :func:`refine`
-    #: then computes the step exactly, so a loose tolerance does. ``fast``: no Ruiz
-    #: equilibration (on these QPs, whose Hessian spans ~12 decades, it makes ADMM 2.5x
-    #: slower), tolerance 1e-4 and a capped iteration count; ``robust``: OSQP's defaults at
-    #: a tight tolerance, for the few QPs the first leaves unsolved; ``faces``: ``fast``
-    #: with fewer iterations, for :meth:`solve_on_faces`, which restarts :func:`face_step`
-    #: from ADMM's multipliers whether or not it has converged. OSQP's own polishing
-    #: stays on (its active set guess is better than the raw ADMM iterate's) whenever some
-    #: constraint was active at the last QP; with none, it would only print a notice.
-    SETTINGS = {
-        "fast": dict(scaling=0, rho=1.0, eps_abs=1e-4, eps_rel=1e-4, max_iter=4000),
-        "faces": dict(scaling=0, rho=1.0, eps_abs=1e-4, eps_rel=1e-4, max_iter=1000),
-        "robust": dict(eps_abs=1e-8, eps_rel=1e-8, max_iter=40000),
-    }
+    @property
+    def polygon_rows(self) -> np.ndarray:
+        """The polygon's rows of every node as a dense (m N, 2N) array (residual tests)."""
+        n = self.A.shape[1] // 2
+        return np.kron(np.eye(n), self.G)
 
-    def _run(self, name: str, px, c, lower, upper):
-        solver = self._solvers.get(name)
-        if solver is None:
+    def _run(self, px, c, lower, upper):
+        if self._solver is None:
             P = sparse.csc_matrix((px, self.pattern.indices, self.pattern.indptr),
                                   shape=self.pattern.shape)
-            solver = self._solvers[name] = osqp.OSQP()
-            solver.setup(P, c, self.A, lower, upper, verbose=False, polishing=self.polish,
-                         warm_starting=True, adaptive_rho=True, **self.SETTINGS[name])
+            self._solver = osqp.OSQP()
+            with _quiet():
+                self._solver.setup(P, c, self.A, lower, upper, verbose=False,
+                                   polishing=self.polish, warm_starting=True,
+                                   adaptive_rho=True, scaling=0, rho=1.0,
+                                   eps_abs=self.eps, eps_rel=self.eps,
+                                   max_iter=self.max_iter)
         else:
-            solver.update(Px=px, q=c, l=lower, u=upper, Ax=self.A.data)
-            solver.update_settings(polishing=self.polish)
-        return solver.solve(raise_error=False)  # failures become a Status
+            self._solver.update(Px=px, q=c, l=lower, u=upper, Ax=self.A.data)
+            self._solver.update_settings(polishing=self.polish)
+        with _quiet():
+            return self._solver.solve(raise_error=False)  # failures become a Status
 
     def solve(self, H: np.ndarray, c: np.ndarray, lower: np.ndarray, upper: np.ndarray,
-              row: np.ndarray, truncate: bool = True) -> Step:
-        """Solve the QP: OSQP finds the active set, :func:`refine` then solves for the
-        step on it exactly. The robust settings are used when the fast ones fail, or return
-        a step that cannot be refined and that the model rates worse than no step.
-        ``truncate``: see :func:`refine` (False for the distance objective's equality)."""
-        self.dense[-1] = row
-        if self.last is not None:
-            # the active set rarely changes between iterations: try the last one first
-            step = refine(H, c, self.dense, lower, upper, self.last, self.n_box, rounds=2,
-                           truncate=truncate)
-            if step is not None:
-                self.last = step.y
-                return step
-        px = H[self.p_rows, self.p_cols]
-        self.A.data[self.row_slots] = row
-        for name in ("fast", "robust"):
-            res = self._run(name, px, c, lower, upper)
-            if res.info.status_val not in (1, 2):  # solved, solved inaccurate
-                step = Step(res.x, res.y, str(res.info.status), False)
-            else:
-                step = refine(H, c, self.dense, lower, upper, res.y, self.n_box,
-                               truncate=truncate)
-                if step is not None and "truncated" in step.status:
-                    # far from the optimum the box-constrained QP step can beat the scaled
-                    # Newton step by far: then keep it (a small gain can be OSQP's own
-                    # constraint violation, which the projection would undo)
-                    if decrease(H, c, res.x) > 1.25 * decrease(H, c, step.x):
-                        step = Step(res.x, res.y, str(res.info.status), True)
-                if step is None:
-                    step = Step(res.x, res.y, str(res.info.status), True)
-                    if not decrease(H, c, res.x) > 0 and np.any(res.x):
-                        step = Step(res.x, res.y, "inaccurate: no model decrease", False)
-            if step.ok:
-                break
-        self.polish = bool(np.any(np.abs(step.y) > 0))
-        self.last = step.y if step.ok else None
-        return step
-
-
-    def solve_on_faces(self, H: np.ndarray, c: np.ndarray, G: np.ndarray, lower: np.ndarray,
-                       upper: np.ndarray, row: np.ndarray, guess: np.ndarray | None,
-                       convex: Callable[[], np.ndarray]) -> Step:
+              row: np.ndarray, guess: np.ndarray | None,
+              convex: Callable[[], np.ndarray]) -> Step:
         """Solve the QP exactly: :func:`face_step` from the active set of ``guess`` (the
-        last step's multipliers; none: the empty set); if that does not settle, OSQP on the
-        positive semidefinite ``convex()`` (``H`` made convex, needed by OSQP only), whose
-        multipliers restart :func:`face_step` on ``H``, solved or not (ADMM's active set is
-        right long before its iterate has converged); the robust settings only when that
-        fails and the fast ones did not solve. Raises :class:`Indefinite` if ``H`` is not
-        positive definite on a face visited (nor, then, is OSQP's model ``H``'s)."""
+        last step's multipliers; ``None``: the empty set); if that does not settle, OSQP on
+        the positive semidefinite ``convex()`` (``H`` made convex, needed by OSQP only),
+        whose multipliers restart :func:`face_step` on ``H``, solved or not (ADMM's active
+        set is right long before its iterate has converged). Raises :class:`Indefinite` if
+        ``H`` is not positive definite on a face visited."""
+        G = self.G
         step = face_step(H, c, G, lower, upper, row,
-                         np.zeros(self.A.shape[0]) if guess is None else guess, rounds=15)
+                         np.zeros(self.A.shape[0]) if guess is None else guess,
+                         rounds=self.face_rounds)
         if step is not None:
             return step
+        self.osqp_calls += 1
         P = convex()
         px = P[self.p_rows, self.p_cols]
         self.A.data[self.row_slots] = row
-        step = Step(np.zeros_like(c), np.zeros(self.A.shape[0]), "not solved", False)
-        for name in ("faces", "robust"):
-            res = self._run(name, px, c, lower, upper)
-            solved = res.info.status_val in (1, 2)  # solved, solved inaccurate
-            exact = None
-            if np.all(np.isfinite(res.y)):
-                exact = face_step(H, c, G, lower, upper, row, res.y, rounds=20)
-            if exact is not None:
-                step = Step(exact.x, exact.y, f"{res.info.status}, refined on the node faces",
-                            True)
-            elif solved and decrease(P, c, res.x) > 0:
-                step = Step(res.x, res.y, str(res.info.status), True)
-            elif solved:
-                # solved to ADMM's tolerance, but the step is no better than none: a tighter
-                # solve costs 10-100x more than the caller's retry with more damping
-                step = Step(res.x, res.y, "inaccurate: no model decrease", False)
-            else:
-                step = Step(res.x, res.y, str(res.info.status), False)
-                continue
-            break
+        res = self._run(px, c, lower, upper)
+        solved = res.info.status_val in (1, 2)  # solved, solved inaccurate
+        exact = None
+        if np.all(np.isfinite(res.y)):
+            exact = face_step(H, c, G, lower, upper, row, res.y, rounds=self.restart_rounds)
+        if exact is not None:
+            step = Step(exact.x, exact.y, f"{res.info.status}, refined on the node faces", True)
+        elif solved and decrease(P, c, res.x) > 0:
+            step = Step(res.x, res.y, str(res.info.status), True)
+        elif solved:
+            # solved to ADMM's tolerance, but the step is no better than none: a tighter
+            # solve costs 10-100x more than the caller's retry with more damping
+            step = Step(res.x, res.y, "inaccurate: no model decrease", False)
+        else:
+            step = Step(res.x, res.y, str(res.info.status), False)
+        # OSQP's polishing guesses the active set better than the raw ADMM iterate when some
+        # constraint is active; with none it would only print a notice
         self.polish = bool(np.any(np.abs(step.y) > 0))
         return step
+
+
+class _Sink(io.TextIOBase):
+    """A text stream that drops everything written to it."""
+
+    def write(self, text: str) -> int:
+        return len(text)
+
+
+_QUIET_LOCK = threading.Lock()
+_QUIET = {"depth": 0, "saved": None}
+
+
+@contextlib.contextmanager
+def _quiet():
+    """``sys.stdout`` pointed at a sink during one OSQP call (OSQP writes notices and
+    polishing failures there whatever ``verbose`` says; they would corrupt ``--json``
+    output). Reentrant and thread-safe: the first caller in swaps it, the last out restores
+    it."""
+    with _QUIET_LOCK:
+        if _QUIET["depth"] == 0:
+            _QUIET["saved"] = sys.stdout
+            sys.stdout = _Sink()
+        _QUIET["depth"] += 1
+    try:
+        yield
+    finally:
+        with _QUIET_LOCK:
+            _QUIET["depth"] -= 1
+            if _QUIET["depth"] == 0:
+                sys.stdout = _QUIET["saved"]
 
 
 def decrease(H: np.ndarray, c: np.ndarray, d: np.ndarray) -> float:
@@ -218,73 +213,6 @@ class Step:
     ok: bool
 
 
-def refine(H: np.ndarray, c: np.ndarray, A: np.ndarray, lower: np.ndarray,
-            upper: np.ndarray, y: np.ndarray, n_box: int, rounds: int = 8,
-            truncate: bool = True) -> Step | None:
-    """Newton's step on the active face OSQP found, truncated to the trust region; ``None``
-    if the face does not settle within ``rounds``.
-
-    The rows after the first ``n_box`` (the box) in the active set ``E`` are held at their
-    bounds ``b``: ``[[H, E^T], [E, 0]] [d; lam] = [-c; b]`` is solved densely; rows that
-    ``d`` violates join the set at the violated bound, rows whose multiplier has the wrong
-    sign (upper: ``< 0``, lower: ``> 0``; equalities keep any sign) leave it (a primal-dual
-    active-set iteration). Without ``truncate`` (an equality row, which a scaled step would
-    leave) the box rows take part in that iteration like the others; with it, the settled
-    ``d`` is scaled by ``t = min(1, rho/|d|_inf)`` into the box instead: ``t d`` keeps every
-    other row (``0`` and ``d`` satisfy them) and, the model being convex, decreases it
-    monotonically in ``t``. So the step is exact along the face, where ADMM, at a tolerance
-    it can reach quickly, does not resolve the small gradient the tail of the SCP consists
-    of.
-    """
-    n = H.shape[0]
-    equality = lower == upper
-    ymax = max(float(np.abs(y).max()), 1e-300)
-    side = np.where(y > 1e-7 * ymax, 1, np.where(y < -1e-7 * ymax, -1, 0))
-    side[equality] = 1
-    if truncate:
-        side[:n_box] = 0
-    rows = slice(n_box if truncate else 0, None)
-    for _ in range(rounds):
-        idx = np.nonzero(side)[0]
-        b = np.where(side[idx] > 0, upper[idx], lower[idx])
-        if not np.all(np.isfinite(b)):
-            return None
-        E = A[idx]
-        k = idx.size
-        K = np.zeros((n + k, n + k))
-        K[:n, :n] = H
-        K[:n, n:] = E.T
-        K[n:, :n] = E
-        try:
-            sol = np.linalg.solve(K, np.concatenate([-c, b]))
-        except np.linalg.LinAlgError:
-            return None
-        d, lam = sol[:n], sol[n:]
-        if not (np.all(np.isfinite(d)) and np.all(np.isfinite(lam))):
-            return None
-        Ad = A[rows] @ d
-        tol = 1e-9 * max(1.0, float(np.abs(d).max()))
-        over = np.zeros(A.shape[0], bool)
-        under = np.zeros(A.shape[0], bool)
-        over[rows], under[rows] = Ad > upper[rows] + tol, Ad < lower[rows] - tol
-        mtol = 1e-9 * max(1.0, float(np.abs(lam).max(initial=0.0)))
-        wrong = ~equality[idx] & (((side[idx] > 0) & (lam < -mtol))
-                                  | ((side[idx] < 0) & (lam > mtol)))
-        if not (over.any() or under.any() or wrong.any()):
-            radius = float(upper[:n_box].min())
-            t = min(1.0, radius / max(float(np.abs(d).max()), 1e-300)) if truncate else 1.0
-            y_new = np.zeros_like(y)
-            y_new[idx] = lam
-            text = "solved (Newton step on the active face" + (
-                ", truncated to the trust region)" if t < 1.0 else ")")
-            return Step(t * d, y_new, text, True)
-        side[idx[wrong]] = 0
-        side[over] = 1
-        side[under] = -1
-    return None
-
-
-
 def is_psd(H: np.ndarray, tol: float) -> bool:
     """``H + tol I`` is positive definite (a Cholesky factorisation exists)."""
     try:
@@ -294,14 +222,13 @@ def is_psd(H: np.ndarray, tol: float) -> bool:
     return True
 
 
-def convexify(H: np.ndarray, normals: np.ndarray | None = None,
-               shift: bool = True) -> np.ndarray:
+def convexify(H: np.ndarray, normals: np.ndarray | None = None) -> np.ndarray:
     """A positive semidefinite model Hessian that keeps the curvature that matters.
 
     With ``N`` the normals of the constraints active at the last QP and ``Z`` a basis of
     their null space (the tangent space the step moves in while they stay active):
 
-    1. (``shift``) the reduced Hessian ``Z^T H Z`` is shifted by ``mu Z Z^T`` just enough to
+    1. the reduced Hessian ``Z^T H Z`` is shifted by ``mu Z Z^T`` just enough to
        make it positive definite (``mu = 0`` at a regular minimum), so the model is exact
        along the active face up to that shift: Newton steps along the face, not the crawl
        at trust-region ratio 2 that the PSD projection gave on a slightly indefinite face;
@@ -319,11 +246,10 @@ def convexify(H: np.ndarray, normals: np.ndarray | None = None,
     if normals is not None and 0 < normals.shape[0] < H.shape[0]:
         _, sv, vt = np.linalg.svd(normals)
         rank = int(np.sum(sv > 1e-10 * sv[0]))
-        if shift:
-            Z = vt[rank:].T
-            low = float(np.linalg.eigvalsh(Z.T @ H @ Z)[0])
-            if low < 1e-9 * scale:
-                H = H + (1e-9 * scale - low) * (Z @ Z.T)
+        Z = vt[rank:].T
+        low = float(np.linalg.eigvalsh(Z.T @ H @ Z)[0])
+        if low < 1e-9 * scale:
+            H = H + (1e-9 * scale - low) * (Z @ Z.T)
         NtN = normals.T @ normals
         gamma = scale
         for _ in range(12):

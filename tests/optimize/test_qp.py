@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import sys
+
 import numpy as np
 import osqp
 import pytest
@@ -34,7 +36,7 @@ def _qp(seed: int, G: np.ndarray, rho: float = 0.3, equality: bool = False):
 def _reference(H, c, G, lower, upper, row):
     """OSQP at a tight tolerance on the same QP: ``(x, y, A)``."""
     qp = sub.NodeQP(N, G)
-    A = qp.dense.copy()
+    A = qp.A.toarray()
     A[-1] = row
     solver = osqp.OSQP()
     solver.setup(sparse.csc_matrix(np.triu(H)), c, sparse.csc_matrix(A), lower, upper,
@@ -140,6 +142,34 @@ def test_osqp_fallback_gives_the_same_solution(monkeypatch):
 
     monkeypatch.setattr(sub, "face_step", first_fails)
     qp = sub.NodeQP(N, G)
-    step = qp.solve_on_faces(H, c, G, lower, upper, row, None, lambda: H)
+    step = qp.solve(H, c, lower, upper, row, None, lambda: H)
     assert len(calls) == 2 and step.ok and "refined on the node faces" in step.status
     assert np.max(np.abs(step.x - x_ref)) < 1e-6
+
+
+def test_osqp_notices_are_silenced_around_its_calls_only(monkeypatch, capsys):
+    """OSQP prints notices to ``sys.stdout`` whatever ``verbose`` says ("Polishing not needed"
+    when no constraint is active): :class:`NodeQP` silences them during its OSQP calls, and
+    ``sys.stdout`` is the caller's before and after (``--json`` output stays one object)."""
+    solver = osqp.OSQP()
+    solver.setup(sparse.csc_matrix(np.eye(2)), np.array([0.1, -0.1]),
+                 sparse.csc_matrix(np.eye(2)), -np.ones(2), np.ones(2), verbose=False,
+                 polishing=True)
+    solver.solve(raise_error=False)
+    assert "polishing" in capsys.readouterr().out.lower()  # the premise
+    G = np.array(diamond().G)
+    n2, m = 2 * N, G.shape[0]
+    H, c = np.eye(n2), 0.01 * np.ones(n2)  # interior solution: nothing active
+    lower = np.concatenate([np.full(n2, -1.0), np.full(N * m, -np.inf), [-1.0]])
+    upper = np.concatenate([np.full(n2, 1.0), np.full(N * m, 1.0), [np.inf]])
+    monkeypatch.setattr(sub, "face_step", lambda *args, rounds=6: None)
+    qp = sub.NodeQP(N, G)
+    qp.polish = True
+    before = sys.stdout
+    step = qp.solve(H, c, lower, upper, np.ones(n2), None, lambda: H)
+    assert step.ok and qp.osqp_calls == 1
+    np.testing.assert_allclose(step.x, -c, atol=1e-3)
+    assert sys.stdout is before
+    assert capsys.readouterr().out == ""
+    print("still connected")
+    assert capsys.readouterr().out == "still connected\n"

@@ -14,6 +14,7 @@ from geoflap.dynamics.efficiency import evaluate
 from geoflap.model.registry import Frame, Model
 from geoflap.optimize import transcription as discrete
 from geoflap.optimize.multistart import loop_distance
+from geoflap.optimize.options import Options
 from geoflap.optimize.scp import Problem, Status, optimize_stroke
 from geoflap.stroke.stroke import Stroke
 
@@ -87,7 +88,7 @@ def test_distance_objective_finds_the_circle():
     start = Stroke.ellipse([0.3, -0.2], [0.5, 0.2], tilt=0.4, n=32)
     r = optimize_stroke(Problem(model=m, objective="distance", distance=d0, period=T,
                                 cost="torque", polygon=box([-3, -3], [3, 3])), start,
-                        max_iter=100)
+                        options=Options(max_iter=100))
     exact = 16 * np.pi**3 * d0 / (F0 * T**3)
     assert r.status is Status.CONVERGED
     assert r.D == pytest.approx(d0, rel=1e-2)
@@ -106,7 +107,8 @@ def test_distance_objective_from_a_tiny_start_finds_the_circle(direction):
     d0, T = 0.3, 1.0
     start = Stroke.ellipse([1.5, -1.2], [0.05, direction * 0.03], tilt=0.4, n=32)
     r = optimize_stroke(Problem(model=m, objective="distance", distance=d0, period=T,
-                                polygon=box([-3, -3], [3, 3])), start, max_iter=100)
+                                polygon=box([-3, -3], [3, 3])), start,
+                                    options=Options(max_iter=100))
     exact = 16 * np.pi**3 * d0 / (F0 * T**3)
     assert r.status is Status.CONVERGED
     assert r.D == pytest.approx(d0, rel=1e-2)
@@ -122,8 +124,8 @@ def test_distance_objective_from_a_small_far_start_reaches_the_common_minimum():
     p = Problem(objective="distance", distance=1.0)
     small = Stroke.ellipse([0.86, -1.45], [0.27, 0.25], tilt=0.3, n=48)
     near = Stroke.ellipse([-0.34, -2.0], [0.45, 0.45], n=48)
-    a = optimize_stroke(p, small, max_iter=200)
-    b = optimize_stroke(p, near, max_iter=200)
+    a = optimize_stroke(p, small, options=Options(max_iter=200))
+    b = optimize_stroke(p, near, options=Options(max_iter=200))
     assert a.status is Status.CONVERGED and b.status is Status.CONVERGED
     assert discrete.displacement("flapper4", a.stroke.samples)[0] == pytest.approx(1.0,
                                                                                   rel=1e-9)
@@ -135,7 +137,8 @@ def test_unreachable_distance_is_reported_not_converged():
     whole box): asking for D0 = 10 must end UNREACHED, with the D it got to, not CONVERGED."""
     p = Problem(model=_constant_model(), objective="distance", distance=10.0,
                 polygon=box([-1, -1], [1, 1]))
-    r = optimize_stroke(p, Stroke.ellipse([0.1, 0.0], [0.5, 0.3], n=32), max_iter=100)
+    r = optimize_stroke(p, Stroke.ellipse([0.1, 0.0], [0.5, 0.3], n=32),
+        options=Options(max_iter=100))
     assert r.status is Status.UNREACHED
     d = discrete.displacement(p.model, r.stroke.samples)[0]  # F0 x the node polygon's area
     assert 0.9 * 4 * F0 < d <= 4 * F0 * (1 + 1e-12)
@@ -148,7 +151,7 @@ def test_reach_is_the_linear_program_optimum():
     polygon."""
     from scipy.optimize import linprog
 
-    from geoflap.optimize.scp import _reach
+    from geoflap.optimize.objective import reach
 
     G, h = diamond().inequalities()
     rng = np.random.default_rng(3)
@@ -159,7 +162,7 @@ def test_reach_is_the_linear_program_optimum():
         slack = h[None, :] - q @ G.T
         lp = {s: linprog(s * g.ravel(), A_ub=np.kron(np.eye(6), G), b_ub=slack.ravel(),
                          bounds=[(-rho, rho)] * 12) for s in (1, -1)}
-        down, up = _reach(g, G, slack, rho)
+        down, up = reach(g, G, slack, rho)
         assert up == pytest.approx(-lp[-1].fun, rel=1e-9, abs=1e-12)
         assert down == pytest.approx(-lp[1].fun, rel=1e-9, abs=1e-12)
 
@@ -169,7 +172,7 @@ def test_paper_objective_matches_the_small_stroke_formula_on_the_constant_model(
     m = _constant_model()
     start = Stroke.ellipse([0.0, 0.0], [0.6, 0.3], n=32)
     r = optimize_stroke(Problem(model=m, objective="paper", polygon=box([-3, -3], [3, 3])),
-                        start, max_iter=60)
+                        start, options=Options(max_iter=60))
     expected = float(small_stroke_limit(m, np.zeros(2)))
     assert expected == pytest.approx(16 * np.pi**3 / F0, rel=1e-14)
     assert r.value == pytest.approx(expected, rel=1e-2)
@@ -205,7 +208,8 @@ def test_infimum_of_the_paper_objective_lies_at_the_diamond_corners():
 def test_paper_objective_degenerates_towards_the_infimum():
     """The SCP on W/D (energy cost, quick) shrinks the stroke to the corner and says so."""
     start = Stroke.ellipse([0.3, 2.0], [0.3, 0.2], n=24)
-    r = optimize_stroke(Problem(objective="paper", cost="energy"), start, max_iter=200)
+    r = optimize_stroke(Problem(objective="paper", cost="energy"), start,
+        options=Options(max_iter=200))
     inf = infimum("flapper4", cost="energy", n=41).infimum
     assert r.status is Status.DEGENERATE
     assert r.theta_star is not None and abs(abs(r.theta_star[1]) - np.pi) < 0.05
@@ -217,7 +221,7 @@ def test_iterates_stay_admissible_and_the_objective_decreases():
     start = Stroke.ellipse([0.4, 0.3], [0.6, 0.4], n=24)
     poly = diamond()
     r = optimize_stroke(Problem(objective="speed", cost="energy", polygon=poly), start,
-                        max_iter=60)
+                        options=Options(max_iter=60))
     assert np.all(poly.violation(r.stroke.samples) <= 1e-9)
     h = np.array(r.history)
     assert np.all(np.diff(h) <= 1e-12 * np.abs(h[:-1]))
@@ -227,8 +231,8 @@ def test_iterates_stay_admissible_and_the_objective_decreases():
 def test_reversed_start_gives_the_mirror_optimum():
     start = Stroke.ellipse([0.4, 0.3], [0.6, 0.4], n=24)
     p = Problem(objective="speed", cost="energy")
-    a = optimize_stroke(p, start, max_iter=60)
-    b = optimize_stroke(p, start.reversed(), max_iter=60)
+    a = optimize_stroke(p, start, options=Options(max_iter=60))
+    b = optimize_stroke(p, start.reversed(), options=Options(max_iter=60))
     assert b.value == pytest.approx(a.value, rel=1e-6)
     assert b.D == pytest.approx(-a.D, rel=1e-6)
 
@@ -236,7 +240,7 @@ def test_reversed_start_gives_the_mirror_optimum():
 def test_frontier_is_increasing_and_its_ratio_tends_to_the_small_stroke_limit():
     start = optimal_small_stroke("flapper4", [0.2, 2.6], 0.05, cost="energy", n=24)
     f = trace_frontier(Problem(cost="energy"), start, [0.01, 0.05, 0.2], nodes=24,
-                       max_iter=80)
+                       options=Options(max_iter=80))
     ratio = f.W / np.abs(f.d)
     assert np.all(np.diff(f.W) > 0) and np.all(np.diff(ratio) > 0)
     assert f.paper_index == 0  # W*/d is least for the smallest stroke
@@ -273,8 +277,10 @@ def test_bad_starts_are_named():
 def test_speed_objective_loop_does_not_depend_on_the_speed(cost, power):
     """T = D/U gives C/D = U^3 W_1/D^4 (torque) or U E_1/D^2 (energy): U only scales it."""
     start = Stroke.ellipse([0.4, 0.3], [0.6, 0.4], n=16)
-    a = optimize_stroke(Problem(objective="speed", cost=cost, speed=1.0), start, max_iter=40)
-    b = optimize_stroke(Problem(objective="speed", cost=cost, speed=2.5), start, max_iter=40)
+    a = optimize_stroke(Problem(objective="speed", cost=cost, speed=1.0), start,
+        options=Options(max_iter=40))
+    b = optimize_stroke(Problem(objective="speed", cost=cost, speed=2.5), start,
+        options=Options(max_iter=40))
     assert a.status is b.status is Status.CONVERGED
     # the same loop (up to where its samples start), to the accuracy the two runs converged
     # to (a first-order residual below 1e-6; the iterates differ only by rounding)
@@ -284,42 +290,6 @@ def test_speed_objective_loop_does_not_depend_on_the_speed(cost, power):
     assert b.value == pytest.approx(2.5**power * a.value, rel=1e-6)
     assert b.stroke.period == pytest.approx(abs(b.D) / 2.5, rel=1e-12)  # T = D/U
     assert b.stroke.period == pytest.approx(a.stroke.period / 2.5, rel=1e-6)
-
-
-def _osqp_that_talks() -> None:
-    """A QP whose polishing OSQP announces on ``sys.stdout`` whatever ``verbose`` says."""
-    import osqp
-    import scipy.sparse as sparse
-
-    solver = osqp.OSQP()
-    solver.setup(sparse.csc_matrix(np.eye(2)), np.array([0.1, -0.1]),
-                 sparse.csc_matrix(np.eye(2)), -np.ones(2), np.ones(2), verbose=False,
-                 polishing=True)
-    solver.solve(raise_error=False)
-
-
-def test_osqp_messages_do_not_reach_standard_output(capsys, monkeypatch):
-    """OSQP prints some notices and polishing failures to ``sys.stdout`` even with
-    ``verbose=False``; ``optimize_stroke`` mutes them (``--json`` output stays one JSON
-    object) and restores ``sys.stdout`` afterwards, also after an error."""
-    import geoflap.optimize.scp as opt
-
-    _osqp_that_talks()
-    assert "polishing" in capsys.readouterr().out.lower()  # the premise
-
-    def talking(*args, **kwargs):
-        _osqp_that_talks()
-        if kwargs.get("fail"):
-            raise ValueError("boom")
-        return "result"
-
-    monkeypatch.setattr(opt, "_optimize_stroke", talking)
-    assert opt.optimize_stroke() == "result"
-    assert capsys.readouterr().out == ""
-    with pytest.raises(ValueError, match="boom"):
-        opt.optimize_stroke(fail=True)
-    print("still connected")
-    assert capsys.readouterr().out == "still connected\n"
 
 
 @pytest.mark.parametrize("objective", ["speed", "distance"])
