@@ -214,13 +214,15 @@ class Distance:
         g = grad C / C_k,   H = Hess C / C_k + y Hess D
 
     (the Lagrangian's, ``y`` the row's last multiplier), row ``grad D . d = t`` with ``t = D0 -
-    D`` clipped to ``pull`` times what the QP's feasible set can reach (:func:`reach`)."""
+    D`` clipped to ``pull`` times what the QP's feasible set can reach (:func:`reach`);
+    ``target``: the discrete ``D`` aimed at, if not ``D0`` (the interpolant's ``D`` differs
+    from the discrete one at second order, :mod:`geoflap.optimize.resolution`)."""
 
-    def __init__(self, problem: Problem, options: Options):
+    def __init__(self, problem: Problem, options: Options, target: float | None = None):
         if problem.objective != "distance":
             raise ValueError("Distance needs the 'distance' objective")
         self.problem, self.options = problem, options
-        self.target = float(problem.distance)
+        self.target = float(problem.distance if target is None else target)
         self.sigma = 0.0
         self.y = 0.0
         self.scale = 1.0

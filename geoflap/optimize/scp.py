@@ -36,6 +36,7 @@ from threadpoolctl import threadpool_limits
 
 from geoflap.dynamics.efficiency import evaluate
 from geoflap.geometry.reduction import Reduced
+from geoflap.optimize import resolution
 from geoflap.optimize import transcription as discrete
 from geoflap.optimize.globalisation import Damping, marquardt_scaling
 from geoflap.optimize.objective import (
@@ -63,18 +64,21 @@ class Status(enum.Enum):
     ITERATION_LIMIT = "iteration limit reached"
     SOLVER_FAILURE = "QP solver failure"
     UNREACHED = "the prescribed displacement D0 is not reached"
+    INADMISSIBLE = "the interpolant leaves the admissible polygon between the nodes"
 
 
 @dataclass(frozen=True)
 class OptimizeResult:
     """Outcome of :func:`optimize_stroke`.
 
-    ``value``: the objective re-evaluated spectrally on the final stroke (the continuous
-    problem); ``discrete_value``: the discretised objective the SCP minimised; ``W, D,
-    delta``: spectral re-evaluation at the problem's period (for ``speed``: at ``T = D/U``);
+    ``value``: the objective of the final stroke's trigonometric interpolant (the continuous
+    problem, integrated at ``Options.upsample`` points per node); ``discrete_value``: the
+    discretised objective the SCP minimised; ``W, D, delta, E``: the interpolant's, at the
+    problem's period (for ``speed``: at ``T = D/U``);
     ``history``: accepted discrete objective values; ``residual``: first-order (KKT)
     residual of the discrete problem at the end, relative to the gradient scale;
-    ``theta_star``: where a degenerate stroke shrinks to.
+    ``theta_star``: where a degenerate stroke shrinks to; ``resolution``: with
+    ``nodes="auto"``, the table of resolutions tried (N, value, change, time).
     """
 
     stroke: Stroke
@@ -92,20 +96,33 @@ class OptimizeResult:
     theta_star: tuple[float, float] | None
     seconds: float
     message: str = ""
+    resolution: tuple[resolution.ResolutionStep, ...] = ()
 
 
 def optimize_stroke(problem: Problem, initial: Stroke | np.ndarray, *,
-                    nodes: int | None = None, options: Options | None = None) -> OptimizeResult:
+                    nodes: int | str | None = None,
+                    options: Options | None = None) -> OptimizeResult:
     """Optimise a stroke from ``initial`` (a :class:`Stroke` or samples (N, 2)) by SCP.
 
-    ``nodes``: number of time nodes (default: the initial stroke's samples; otherwise it is
-    resampled). ``options``: the algorithm's settings (:class:`Options`).
+    ``nodes``: the number of time nodes: ``None`` (default) the initial stroke's samples, an
+    integer ``>= 8`` (the initial stroke resampled; the fixed-``N`` mode of the benchmarks),
+    or ``"auto"``: the resolution chosen by accuracy, ``N`` multiplied by
+    ``options.refine_factor`` from the initial stroke's, each resolution warm-started from
+    the last optimum's interpolant, until the continuous value changes by less than
+    ``options.rtol`` (the table is :attr:`OptimizeResult.resolution`). ``options``: the
+    algorithm's settings (:class:`Options`).
+
+    With ``options.continuous`` (default) the returned stroke's interpolant, not only its
+    nodes, lies in the polygon, the distance objective's ``D = D0`` holds for the
+    interpolant's ``D``, and the values reported are the interpolant's
+    (:mod:`geoflap.optimize.resolution`).
 
     Stops with :class:`Status` ``CONVERGED`` (predicted decrease below ``tol`` and
     first-order residual below ``kkt_tol``), ``DEGENERATE`` (the loop shrinks below
     ``min_size`` rad), ``TRUST_REGION_COLLAPSED``, ``ITERATION_LIMIT``, ``SOLVER_FAILURE``
-    (with OSQP's status text), or for the distance objective ``UNREACHED`` when it stops off
-    ``D = D0`` (the polygon caps ``|D|`` below ``|D0|`` near the stroke).
+    (with OSQP's status text), ``UNREACHED`` (distance: stationary off ``D = D0``; the
+    polygon caps ``|D|`` below ``|D0|`` near the stroke) or ``INADMISSIBLE`` (the
+    interpolant still leaves the polygon after ``continuous_rounds`` corrections).
 
     BLAS runs single-threaded inside: the matrices are small, where thread start-up costs
     more than the work.
@@ -115,9 +132,12 @@ def optimize_stroke(problem: Problem, initial: Stroke | np.ndarray, *,
         raise TypeError(f"options must be an Options, got {type(opts).__name__}")
     t_start = time.perf_counter()
     stroke = initial if isinstance(initial, Stroke) else Stroke.from_samples(initial)
-    if nodes is not None:
-        if int(nodes) != nodes or int(nodes) < 8:
-            raise ValueError(f"nodes must be an integer >= 8, got {nodes!r}")
+    auto = isinstance(nodes, str)
+    if auto and nodes != "auto":
+        raise ValueError(f"nodes must be an integer >= 8, None or 'auto', got {nodes!r}")
+    if nodes is not None and not auto:
+        if isinstance(nodes, bool) or int(nodes) != nodes or int(nodes) < 8:
+            raise ValueError(f"nodes must be an integer >= 8, None or 'auto', got {nodes!r}")
         stroke = stroke.resampled(int(nodes))
     q = np.array(stroke.samples, dtype=float)
     bad = problem.polygon.violation(q)
@@ -133,8 +153,40 @@ def optimize_stroke(problem: Problem, initial: Stroke | np.ndarray, *,
             raise ValueError("the initial stroke has zero displacement (D = 0): a reciprocal "
                              "or zero-area loop cannot be optimised; give it some enclosed "
                              "area")
+        if not auto:
+            return _result(problem, _solve(problem, q, D, opts), opts, t_start)
+        return _refined(problem, q, D, opts, t_start)
+
+
+def _refined(problem: Problem, q: np.ndarray, D: float, opts: Options,
+             t_start: float) -> OptimizeResult:
+    """``nodes="auto"``: refine ``N`` until the continuous value settles (to ``rtol``)."""
+    steps: list[resolution.ResolutionStep] = []
+    previous = None
+    G, h = problem.polygon.inequalities()
+    while True:
+        t0 = time.perf_counter()
         run = _solve(problem, q, D, opts)
-    return _result(problem, run, t_start)
+        res = _result(problem, run, opts, t_start)
+        change = np.nan if previous is None else abs(res.value / previous - 1.0)
+        steps.append(resolution.ResolutionStep(q.shape[0], res.value, change, run.iterations,
+                                               run.status.name, time.perf_counter() - t0))
+        settled = previous is not None and change < opts.rtol
+        n_next = resolution.next_nodes(q.shape[0], opts.refine_factor)
+        if settled or run.status is not Status.CONVERGED or n_next > opts.max_nodes:
+            break
+        previous = res.value
+        # warm start: the optimum's interpolant on the finer grid (inside the polygon: the
+        # interpolant is, up to the fine sampling)
+        q = resolution.into(Stroke(run.q).resampled(n_next).samples, G,
+                            np.broadcast_to(h, (n_next, h.size)))
+        D = discrete.displacement(problem.model, q, problem.params)[0]
+    message = res.message
+    if not settled and res.status is Status.CONVERGED:
+        message += (f"; unresolved: the continuous value still changed by {change:.2g} "
+                    f"(rtol {opts.rtol:g}) at N = {q.shape[0]}; raise max_nodes")
+    return replace(res, resolution=tuple(steps), message=message,
+                   seconds=time.perf_counter() - t_start)
 
 
 @dataclass
@@ -150,8 +202,59 @@ class _Run:
 
 
 def _solve(problem: Problem, q: np.ndarray, D: float, opts: Options) -> _Run:
-    """The stages of one problem: for ``distance`` the time reversal and the growth stage,
-    then the objective itself."""
+    """The discrete problem's stages, then (``opts.continuous``) the corrections that make
+    the interpolant admissible and its ``D`` the target."""
+    run = _stages(problem, q, D, opts)
+    return _continuous(problem, run, opts) if opts.continuous else run
+
+
+def _continuous(problem: Problem, run: _Run, opts: Options) -> _Run:
+    """Correction rounds (:mod:`geoflap.optimize.resolution`): while the interpolant leaves
+    the polygon or (distance) its ``D`` misses ``D0`` by more than ``distance_rtol``, tighten
+    the nodes' margins, rescale the discrete target and re-run the SCP warm."""
+    poly = problem.polygon
+    q = run.q
+    margin = np.zeros((q.shape[0], poly.G.shape[0]))
+    target = problem.distance
+    settled = (Status.CONVERGED, Status.ITERATION_LIMIT, Status.TRUST_REGION_COLLAPSED)
+    for rounds in range(opts.continuous_rounds + 1):
+        margin_new, worst = resolution.tightened_margins(poly, q, margin, opts.upsample)
+        miss = 0.0
+        if problem.objective == "distance" and run.status is not Status.UNREACHED:
+            D_fine = _fine_displacement(problem, q, opts.upsample)
+            miss = abs(D_fine / problem.distance - 1.0)
+        if worst <= 0.0 and miss <= opts.distance_rtol:
+            return run
+        if run.status not in settled or rounds == opts.continuous_rounds:
+            break
+        if problem.objective == "distance":
+            target = target * problem.distance / D_fine
+            objective: Objective = Distance(problem, opts, target)
+        else:
+            D = discrete.displacement(problem.model, q, problem.params)[0]
+            objective = Ratio(problem, 1.0 if D > 0 else -1.0)
+        margin = margin_new
+        more = _descend(objective, q, opts, margin)
+        run = _Run(more.q, more.status, run.history + more.history[1:], more.residual,
+                   run.iterations + more.iterations, more.qp_status)
+        q = run.q
+    if worst > 0.0:
+        run.status = Status.INADMISSIBLE  # never reported as a solution
+    elif run.status is Status.CONVERGED:
+        run.status = Status.UNREACHED
+    return run
+
+
+def _fine_displacement(problem: Problem, q: np.ndarray, upsample: int) -> float:
+    """The interpolant's ``D`` (integrated at ``upsample`` points per node)."""
+    e = evaluate(problem.model, resolution.fine(q, upsample), 1.0, problem.params,
+                 problem.polygon, rotation=False)
+    return float(e.D)
+
+
+def _stages(problem: Problem, q: np.ndarray, D: float, opts: Options) -> _Run:
+    """The stages of the discrete problem: for ``distance`` the time reversal and the growth
+    stage, then the objective itself."""
     if problem.objective != "distance":
         return _descend(Ratio(problem, 1.0 if D > 0 else -1.0), q, opts)
     sign = 1.0 if problem.distance > 0 else -1.0
@@ -162,7 +265,8 @@ def _solve(problem: Problem, q: np.ndarray, D: float, opts: Options) -> _Run:
     grown = 0
     speed = replace(problem, objective="speed", distance=None)
     power = speed.power
-    while sign * D < abs(problem.distance) and grown < opts.max_iter and power <= opts.growth_power:
+    while (sign * D < abs(problem.distance) and grown < opts.max_iter
+           and power <= opts.growth_power):
         # grow it by the speed objective (C / D^p: the most economical growth) until |D| >=
         # |D0|, doubling p when it settles short of D0; composite steps alone buy
         # displacement at any cost in C (from small strokes they ended on ragged loops with
@@ -186,12 +290,16 @@ def _derivatives(problem: Problem, q: np.ndarray, lower: Reduced | None = None) 
                                               problem.params, problem.cost, lower=lower))
 
 
-def _descend(objective: Objective, q: np.ndarray, opts: Options) -> _Run:
-    """The SCP loop (the module's docstring) on one objective from ``q`` (N, 2)."""
+def _descend(objective: Objective, q: np.ndarray, opts: Options,
+             margin: np.ndarray | None = None) -> _Run:
+    """The SCP loop (the module's docstring) on one objective from ``q`` (N, 2); ``margin``
+    (N, m): the nodes' constraints are ``G q_k <= h - margin_k`` (default 0)."""
     problem = objective.problem
     n = q.shape[0]
     poly = problem.polygon
     G, h = poly.inequalities()
+    h = h[None, :] if margin is None else h[None, :] - margin  # (1 or N, m)
+    q = resolution.into(q, G, np.broadcast_to(h, (n, G.shape[0])))
     qp = NodeQP(n, G, opts.face_rounds, opts.face_rounds_restart, opts.osqp_eps,
                 opts.osqp_max_iter)
     poly_rows = qp.polygon_rows  # (m N, 2N)
@@ -211,7 +319,7 @@ def _descend(objective: Objective, q: np.ndarray, opts: Options) -> _Run:
         if fresh:
             model = objective.model(ev)
             S = marquardt_scaling(model.H) if model.scaling is None else model.scaling
-            slack = h[None, :] - q @ G.T  # (N, m)
+            slack = h - q @ G.T  # (N, m)
             residual = None  # computed when the convergence test needs it (an NNLS)
             fresh = False
         if damping.collapsed:
@@ -253,7 +361,7 @@ def _descend(objective: Objective, q: np.ndarray, opts: Options) -> _Run:
             damping.failed()
             objective.rejected()
             continue
-        q_new = _inside(poly, q + d.reshape(n, 2), G, h)
+        q_new = _inside(q + d.reshape(n, 2), G, h)
         C_new, D_new, red = discrete.values_and_reduction(
             problem.model, q_new, problem.cost_period, problem.params, problem.cost)
         gain = objective.gain((ev.C, ev.D), (C_new, D_new))
@@ -268,7 +376,7 @@ def _descend(objective: Objective, q: np.ndarray, opts: Options) -> _Run:
             except Indefinite:
                 soc = None
             if soc is not None and soc.ok:
-                q_cor = _inside(poly, q + soc.x.reshape(n, 2), G, h)
+                q_cor = _inside(q + soc.x.reshape(n, 2), G, h)
                 C_cor, D_cor, red_cor = discrete.values_and_reduction(
                     problem.model, q_cor, problem.cost_period, problem.params, problem.cost)
                 gain_cor = objective.gain((ev.C, ev.D), (C_cor, D_cor))
@@ -291,7 +399,7 @@ def _descend(objective: Objective, q: np.ndarray, opts: Options) -> _Run:
             damping.rejected()
             objective.rejected()
     if residual is None or fresh:  # the residual at the final iterate
-        residual = _residual(objective.model(ev), poly_rows, h[None, :] - q @ G.T)
+        residual = _residual(objective.model(ev), poly_rows, h - q @ G.T)
     if status in (Status.CONVERGED, Status.TRUST_REGION_COLLAPSED) and objective.stopped(ev):
         # stationary, but off the constraint: no admissible stroke near here reaches D0
         status = Status.UNREACHED
@@ -304,21 +412,23 @@ def _residual(model, poly_rows: np.ndarray, slack: np.ndarray) -> float:
                                 float(np.max(np.abs(model.cost_gradient))))
 
 
-def _inside(poly, q: np.ndarray, G: np.ndarray, h: np.ndarray) -> np.ndarray:
-    """``q`` with nodes left outside by rounding (the step is exact) put back."""
+def _inside(q: np.ndarray, G: np.ndarray, h: np.ndarray) -> np.ndarray:
+    """``q`` with nodes left outside ``G q_k <= h_k`` by rounding (the face steps are exact)
+    or by OSQP's tolerance put back."""
     over = q @ G.T - h
     worst = float(np.max(over))
     if worst > 1e-12:
-        return poly.project(q)
+        return resolution.into(q, G, np.broadcast_to(h, over.shape))
     if worst > 0.0:  # back onto the edge (G has unit rows)
         return q - np.maximum(over, 0.0) @ G
     return q
 
 
-def _result(problem: Problem, run: _Run, t_start: float) -> OptimizeResult:
+def _result(problem: Problem, run: _Run, opts: Options, t_start: float) -> OptimizeResult:
     final = Stroke(run.q, problem.cost_period)
-    e = evaluate(problem.model, final.samples, final.period, problem.params, problem.polygon,
-                 rotation=False)
+    # the interpolant's numbers: the N-node average of |tau|^2 aliases
+    e = evaluate(problem.model, resolution.fine(run.q, opts.upsample), final.period,
+                 problem.params, problem.polygon, rotation=False)
     D = float(e.D)
     C = float(e.W if problem.cost == "torque" else e.E)
     value = problem.value(C, D)
@@ -340,6 +450,9 @@ def _result(problem: Problem, run: _Run, t_start: float) -> OptimizeResult:
     if status is Status.UNREACHED:
         message = (f"{status.value}: the best stroke found has D = {D:.6g} against D0 = "
                    f"{problem.distance:.6g}; a smaller |D0| is attainable")
+    if status is Status.INADMISSIBLE:
+        message = (f"{status.value} after {opts.continuous_rounds} corrections; use more "
+                   f"nodes")
     discrete_value = float(run.history[-1])
     if status is not Status.UNREACHED and abs(discrete_value / value - 1) > 0.05:
         message += (f"; under-resolved: the discretised objective {discrete_value:.6g} and "

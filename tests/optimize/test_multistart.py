@@ -264,7 +264,10 @@ def test_cli_json_and_best_stroke_evaluates_to_the_same_D(reference, tmp_path):
     minima = json.loads((out / "minima.json").read_text())
     assert [m["value"] for m in minima["minima"]] == [m.value for m in reference.minima]
     assert len(minima["minima"][0]["theta1"]) == 16
-    e = run("evaluate", "--stroke", summary["stroke_file"], "--json")
+    # the optimiser's numbers are the interpolant's: evaluate the file's stroke upsampled 16x
+    fine = tmp_path / "fine.json"
+    Stroke.load(summary["stroke_file"]).resampled(16 * 16).save(fine)
+    e = run("evaluate", "--stroke", str(fine), "--json")
     assert e.exit_code == 0, e.output
     evaluated = json.loads(e.stdout)
     assert abs(evaluated["D"] - summary["D"]) <= 1e-9
@@ -283,10 +286,13 @@ def test_cli_distance_objective(tmp_path):
             *CLI_SMALL, "--starts", "2", "--workers", "1", "--out", str(tmp_path), "--json")
     assert r.exit_code == 0, r.output
     summary = json.loads(r.stdout)
-    e = json.loads(run("evaluate", "--stroke", summary["stroke_file"], "--json").stdout)
+    fine = tmp_path / "fine.json"  # the interpolant, upsampled 16x
+    Stroke.load(summary["stroke_file"]).resampled(16 * 16).save(fine)
+    e = json.loads(run("evaluate", "--stroke", str(fine), "--json").stdout)
     assert e["period"] == 2.0
     assert e["E"] == pytest.approx(summary["value"], rel=1e-9)  # distance: C at period T
-    assert e["D"] == pytest.approx(0.3, rel=0.05)  # D = D0 holds for the discrete D
+    # D = D0 for the interpolant (to 1e-9 once converged; 30 iterations may stop short)
+    assert e["D"] == pytest.approx(0.3, rel=1e-6)
 
 
 @pytest.mark.parametrize(("args", "named"), [

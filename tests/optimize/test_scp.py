@@ -127,9 +127,11 @@ def test_distance_objective_from_a_small_far_start_reaches_the_common_minimum():
     a = optimize_stroke(p, small, options=Options(max_iter=200))
     b = optimize_stroke(p, near, options=Options(max_iter=200))
     assert a.status is Status.CONVERGED and b.status is Status.CONVERGED
-    assert discrete.displacement("flapper4", a.stroke.samples)[0] == pytest.approx(1.0,
-                                                                                  rel=1e-9)
-    assert a.discrete_value == pytest.approx(b.discrete_value, rel=1e-6)  # (mirror images)
+    # D = D0 for the interpolant (an independent fine evaluation), not only the discrete D
+    fine = a.stroke.resampled(16 * 48)
+    assert float(evaluate("flapper4", fine.samples, fine.period).D) == pytest.approx(1.0,
+                                                                                    rel=1e-9)
+    assert a.value == pytest.approx(b.value, rel=1e-6)  # (mirror images)
 
 
 def test_unreachable_distance_is_reported_not_converged():
@@ -218,10 +220,12 @@ def test_paper_objective_degenerates_towards_the_infimum():
 
 
 def test_iterates_stay_admissible_and_the_objective_decreases():
+    """The bare discrete problem (one SCP run: the continuous corrections tighten the
+    constraints between runs, which raises the discrete value)."""
     start = Stroke.ellipse([0.4, 0.3], [0.6, 0.4], n=24)
     poly = diamond()
     r = optimize_stroke(Problem(objective="speed", cost="energy", polygon=poly), start,
-                        options=Options(max_iter=60))
+                        options=Options(max_iter=60, continuous=False))
     assert np.all(poly.violation(r.stroke.samples) <= 1e-9)
     h = np.array(r.history)
     assert np.all(np.diff(h) <= 1e-12 * np.abs(h[:-1]))
@@ -305,7 +309,98 @@ def test_se2_frame_model_converges(objective):
     assert np.all(p.polygon.violation(r.stroke.samples) <= 1e-12)
     if objective == "distance":
 
-        # D = D0 holds for the discrete D; the spectral one differs at O(h^2) (3 % at N = 16)
-        assert discrete.displacement("chain3", r.stroke.samples)[0] == pytest.approx(
-            0.05, rel=1e-6)
-        assert r.D == pytest.approx(0.05, rel=5e-2)
+        # D = D0 holds for the interpolant's D; the discrete one differs at O(h^2)
+        fine = r.stroke.resampled(16 * 16)
+        assert float(evaluate("chain3", fine.samples, fine.period).D) == pytest.approx(
+            0.05, rel=1e-9)
+        assert discrete.displacement("chain3", r.stroke.samples)[0] != pytest.approx(
+            0.05, rel=1e-3)
+
+
+def _fine_numbers(r, model: str = "flapper4", factor: int = 16):
+    """An independent evaluation of the returned stroke's interpolant, upsampled."""
+    s = r.stroke.resampled(factor * r.stroke.n)
+    return evaluate(model, s.samples, s.period)
+
+
+@pytest.mark.parametrize("objective, cost", [("speed", "torque"), ("speed", "energy"),
+                                             ("distance", "torque")])
+def test_returned_value_is_the_interpolants(objective, cost):
+    """The value reported is the continuous problem's: it equals ``evaluate`` of the stroke
+    upsampled 16x to 1e-6 (the N-node average differs by percent), and the distance
+    objective's ``D = D0`` holds for the interpolant to 1e-9."""
+    p = Problem(objective=objective, cost=cost,
+                distance=1.0 if objective == "distance" else None)
+    start = Stroke.ellipse([-0.34, -2.0], [0.45, 0.45], n=32)
+    r = optimize_stroke(p, start, options=Options(max_iter=300))
+    assert r.status is Status.CONVERGED
+    e = _fine_numbers(r)
+    C = float(e.W if cost == "torque" else e.E)
+    fine_value = C / abs(float(e.D)) if objective == "speed" else C
+    assert r.value == pytest.approx(fine_value, rel=1e-6)
+    if cost == "torque":  # the N-node average of |tau|^2 aliases (by percent at N = 32)
+        coarse = evaluate("flapper4", r.stroke.samples, r.stroke.period)
+        coarse_value = float(coarse.W) / (abs(float(coarse.D)) if objective == "speed" else 1)
+        assert abs(coarse_value / fine_value - 1) > 1e-3
+    if objective == "distance":
+        assert float(e.D) == pytest.approx(1.0, rel=1e-9)
+    assert float(diamond().violation(r.stroke.resampled(64 * 32).samples).max()) <= 1e-9
+
+
+def _outside_between_nodes(seed: int, n: int = 16) -> Stroke:
+    """A random stroke whose nodes lie inside the diamond but whose interpolant does not:
+    a loop hugging two edges, its nodes pushed onto them."""
+    rng = np.random.default_rng(seed)
+    base = Stroke.ellipse(rng.uniform(-0.3, 0.3, 2), [2.6, 1.4], tilt=rng.uniform(0, 3.0),
+                          n=n)
+    q = diamond().project(base.samples * 1.02)
+    return Stroke(q)
+
+
+@pytest.mark.parametrize("seed", [0, 1, 2])
+def test_strokes_inside_only_at_their_nodes_are_never_returned(seed):
+    start = _outside_between_nodes(seed)
+    poly = diamond()
+    assert np.all(poly.violation(start.samples) <= 1e-12)
+    assert float(poly.violation(start.resampled(64 * 16).samples).max()) > 1e-5  # premise
+    r = optimize_stroke(Problem(objective="speed", cost="energy"), start,
+                        options=Options(max_iter=60))
+    worst = float(poly.violation(r.stroke.resampled(256 * 16).samples).max())
+    assert r.status is Status.INADMISSIBLE or worst <= 1e-9
+    assert r.status is not Status.INADMISSIBLE  # and here the corrections succeed
+
+
+def test_interpolant_violation_finds_the_arcs_maxima():
+    """The parabola through a fine sample and its neighbours locates the interpolant's
+    maximum outside an edge better than the samples do (against 1024 points per node), on
+    an under-resolved discrete optimum whose interpolant leaves the diamond far."""
+    from geoflap.optimize.resolution import interpolant_violation
+
+    r = optimize_stroke(Problem(objective="speed"), Stroke.ellipse([0.4, 0.3], [0.6, 0.4],
+                                                                   n=24),
+                        options=Options(max_iter=100, continuous=False))
+    q, poly = np.array(r.stroke.samples), diamond()
+    dense = interpolant_violation(poly, q, 1024).max(axis=0)
+    rough = (r.stroke.resampled(16 * 24).samples @ poly.G.T - poly.h).max(axis=0)
+    est = interpolant_violation(poly, q, 16).max(axis=0)
+    out = dense > 0
+    assert out.sum() >= 2 and np.all(est >= rough)
+    assert np.all(np.abs(est - dense)[out] < np.abs(rough - dense)[out])
+
+
+@pytest.mark.slow
+def test_auto_resolution_refines_until_the_value_settles():
+    """``nodes="auto"``: N grows by ``refine_factor`` from the start's, warm-started, until
+    the continuous value changes by less than ``rtol``; the changes shrink with N."""
+    start = Stroke.ellipse([0.4, 0.3], [0.6, 0.4], n=16)
+    r = optimize_stroke(Problem(objective="speed", cost="energy"), start, nodes="auto",
+                        options=Options(rtol=1e-3, max_iter=100))
+    table = r.resolution
+    assert r.status is Status.CONVERGED and len(table) >= 3
+    assert [t.nodes for t in table[:3]] == [16, 24, 36]
+    assert table[-1].change < 1e-3 <= table[-2].change
+    assert r.value == table[-1].value and r.stroke.n == table[-1].nodes
+    changes = np.array([t.change for t in table[1:]])
+    assert np.all(np.diff(changes) < 0)
+    fine = r.stroke.resampled(16 * r.stroke.n)
+    assert float(diamond().violation(fine.samples).max()) <= 1e-9
