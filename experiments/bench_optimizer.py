@@ -1,14 +1,16 @@
 """Benchmark: geoflap's SCP against SLSQP and IPOPT on the same discretised speed problem.
 
     python experiments/bench_optimizer.py [--nodes 48] [--starts 4] [--repeat 5] [--no-profile]
+    python experiments/bench_optimizer.py --scaling [N ...]
 
 Needs the ``bench`` extra (``casadi``). The problem, identical for all solvers: decision ``q``
 (N nodes, period 1), objective ``f(q) = W_1(q) / D(q)^4`` (the speed objective
 ``U^3 W_1 / D^4`` at ``U = 1``; discrete torque effort ``W_1`` and midpoint displacement ``D``
 of :mod:`geoflap.optimize.transcription`), constraints ``G q_k <= h`` of the diamond at every node.
 
-* SCP: :func:`geoflap.optimize.scp.optimize_stroke` (``max_iter=300``); its ``discrete_value``
-  is ``f``;
+* SCP: :func:`geoflap.optimize.scp.optimize_stroke` (``max_iter=300``, ``continuous=False``:
+  the bare discrete problem the peers solve, constraints at the nodes); its
+  ``discrete_value`` is ``f``;
 * SLSQP: ``scipy.optimize.minimize(method='SLSQP')`` with ``f`` and its exact gradient from
   :mod:`geoflap.optimize.transcription` (``grad W_1 = 2 J^T r``), the linear constraints with their
   constant
@@ -243,6 +245,34 @@ def gmean(a) -> float:
     return math.exp(float(np.mean(np.log(a))))
 
 
+def scaling(sizes: list[int], full_up_to: int) -> None:
+    """Time per SCP iteration and per run against N (the bare discrete speed problem from
+    the first listed start), with the fitted exponents between consecutive sizes. Runs
+    above ``full_up_to`` nodes are cut at 8 iterations (per-iteration time only)."""
+    c, r, tilt = STARTS[0]
+    problem = Problem(objective="speed", cost="torque")
+    print("SCP scaling: speed objective, torque cost, bare discrete problem, BLAS 1 thread")
+    print(f"{'N':>5} {'iters':>6} {'run s':>9} {'per iter ms':>12} {'exp run':>8} "
+          f"{'exp iter':>9}  status")
+    prev = None
+    for n in sizes:
+        q0 = Stroke.ellipse(c, r, tilt, n=256).resampled(n).samples
+        full = n <= full_up_to
+        opts = Options(max_iter=300 if full else 8, continuous=False)
+        res, t, _ = _timed(lambda q0=q0, opts=opts: optimize_stroke(problem, Stroke(q0),
+                                                                     options=opts))
+        per = t / max(res.iterations, 1)
+        e_run = e_it = math.nan
+        if prev is not None:
+            pn, pt, pper, pfull = prev
+            e_it = math.log(per / pper) / math.log(n / pn)
+            if full and pfull:
+                e_run = math.log(t / pt) / math.log(n / pn)
+        print(f"{n:>5} {res.iterations:>6} {t if full else math.nan:>9.3f} {1e3 * per:>12.2f} "
+              f"{e_run:>8.2f} {e_it:>9.2f}  {res.status.name}", flush=True)
+        prev = (n, t, per, full)
+
+
 def main() -> None:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("--nodes", type=int, default=48,
@@ -251,7 +281,14 @@ def main() -> None:
     p.add_argument("--repeat", type=int, default=5,
                    help="timed runs per solver, taken in turn (the fastest kept)")
     p.add_argument("--no-profile", action="store_true", help="never profile the SCP")
+    p.add_argument("--scaling", type=int, nargs="*", default=None, metavar="N",
+                   help="only the SCP's time per iteration and per run against N (default "
+                        "24 48 96 192 384 768; full runs up to 384)")
     args = p.parse_args()
+    if args.scaling is not None:
+        with threadpool_limits(limits=1, user_api="blas"):
+            scaling(args.scaling or [24, 48, 96, 192, 384, 768], 384)
+        return
     try:
         import _casadi_model
     except ImportError as exc:  # casadi is an optional benchmark dependency

@@ -4,9 +4,10 @@ loop (:mod:`.scp`), its QP subproblems (:mod:`.qp`), the discrete variational tr
 """
 
 from geoflap.optimize.multistart import Minimum, ScanResult, StartResult, initial_strokes, scan
+from geoflap.optimize.options import Options
 from geoflap.optimize.scp import COSTS, OBJECTIVES, OptimizeResult, Problem, Status, optimize_stroke
 
 __all__ = [
-    'COSTS', 'Minimum', 'OBJECTIVES', 'OptimizeResult', 'Problem', 'ScanResult', 'StartResult',
-    'Status', 'initial_strokes', 'optimize_stroke', 'scan',
+    'COSTS', 'Minimum', 'OBJECTIVES', 'OptimizeResult', 'Options', 'Problem', 'ScanResult',
+    'StartResult', 'Status', 'initial_strokes', 'optimize_stroke', 'scan',
 ]

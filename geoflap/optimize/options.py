@@ -58,7 +58,8 @@ class Options:
     * ``penalty``: the l1 penalty weight ``sigma`` of ``|D - D0|`` is kept above ``penalty``
       times the row's multiplier.
     * ``augment``: the weight ``gamma`` of ``gamma grad D grad D^T`` added to the Lagrangian
-      Hessian, in units of ``max |diag Hess C| / max |grad D|^2`` (0: none).
+      Hessian, in units of ``max |diag Hess C| / max |grad D|^2`` (0: none; 1 and 10 took
+      146 and 195 iterations against 126 from the scan's first start).
     * ``reached``: ``|D/D0 - 1|`` above which a stationary point is ``UNREACHED``.
 
     The continuous problem (:mod:`geoflap.optimize.resolution`)
@@ -129,5 +130,7 @@ class Options:
             raise ValueError(f"Options.accept must lie in (0, 1), got {self.accept!r}")
         if not 0 < self.pull <= 1:
             raise ValueError(f"Options.pull must lie in (0, 1], got {self.pull!r}")
+        if not self.augment >= 0:
+            raise ValueError(f"Options.augment must be >= 0, got {self.augment!r}")
         if not self.penalty > 1:
             raise ValueError(f"Options.penalty must be > 1, got {self.penalty!r}")
