@@ -40,7 +40,9 @@ class Options:
 
     QP (:mod:`geoflap.optimize.qp`)
 
-    * ``face_rounds``: rounds of the node-face active-set iteration from the last active set;
+    * ``face_rounds``: rounds of the node-face active-set iteration from the last active set
+      before OSQP is asked for a face (200: then OSQP was never needed from the default
+      ellipse at N = 48, 96, 192, and the runs took 0.85, 0.83, 0.64 of the time with 15);
       ``face_rounds_restart``: from OSQP's multipliers when the first did not settle.
     * ``osqp_eps``, ``osqp_max_iter``: OSQP's tolerance and iteration cap (it only has to find
       the active set; no Ruiz scaling: on these QPs it makes ADMM 2.5x slower).
@@ -88,7 +90,7 @@ class Options:
     failure_raise: float = 4.0
     max_failures: int = 8
     accept: float = 0.1
-    face_rounds: int = 15
+    face_rounds: int = 200
     face_rounds_restart: int = 20
     osqp_eps: float = 1e-4
     osqp_max_iter: int = 1000

@@ -46,19 +46,17 @@ from scipy.linalg.lapack import dpotrs as _potrs
 def pattern(n: int, offsets: int) -> sparse.csc_matrix:
     """Upper-triangular mask of 2x2 blocks within ``offsets`` (periodically) of the diagonal
     (cached: read-only)."""
-    rows, cols = [], []
-    for k in range(n):
-        for off in range(-offsets, offsets + 1):
-            c = (k + off) % n
-            for a in range(2):
-                for b in range(2):
-                    i, j = 2 * k + a, 2 * c + b
-                    if i <= j:
-                        rows.append(i)
-                        cols.append(j)
-    m = sparse.coo_matrix((np.ones(len(rows)), (rows, cols)), shape=(2 * n, 2 * n)).tocsc()
-    m.sum_duplicates()
-    m.data[:] = 1.0
+    k = np.arange(n)
+    off = np.arange(-offsets, offsets + 1)
+    blocks = np.unique(np.stack(np.broadcast_arrays(k[:, None], (k[:, None] + off) % n), -1)
+                       .reshape(-1, 2), axis=0)  # (node, node) pairs
+    a = np.array([0, 0, 1, 1])
+    b = np.array([0, 1, 0, 1])
+    rows = (2 * blocks[:, :1] + a).ravel()
+    cols = (2 * blocks[:, 1:] + b).ravel()
+    keep = rows <= cols
+    m = sparse.csc_matrix((np.ones(int(keep.sum())), (rows[keep], cols[keep])),
+                          shape=(2 * n, 2 * n))
     m.sort_indices()
     return m
 

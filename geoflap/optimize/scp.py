@@ -216,10 +216,11 @@ def _continuous(problem: Problem, run: _Run, opts: Options) -> _Run:
     q = run.q
     margin = np.zeros((q.shape[0], poly.G.shape[0]))
     target = problem.distance
-    settled = (Status.CONVERGED, Status.ITERATION_LIMIT, Status.TRUST_REGION_COLLAPSED)
+    settled = (Status.CONVERGED, Status.ITERATION_LIMIT, Status.TRUST_REGION_COLLAPSED,
+               Status.UNREACHED)
     for rounds in range(opts.continuous_rounds + 1):
         margin_new, worst = resolution.tightened_margins(poly, q, margin, opts.upsample)
-        miss = 0.0
+        miss, D_fine = 0.0, None
         if problem.objective == "distance" and run.status is not Status.UNREACHED:
             D_fine = _fine_displacement(problem, q, opts.upsample)
             miss = abs(D_fine / problem.distance - 1.0)
@@ -228,7 +229,8 @@ def _continuous(problem: Problem, run: _Run, opts: Options) -> _Run:
         if run.status not in settled or rounds == opts.continuous_rounds:
             break
         if problem.objective == "distance":
-            target = target * problem.distance / D_fine
+            if D_fine is not None:
+                target = target * problem.distance / D_fine
             objective: Objective = Distance(problem, opts, target)
         else:
             D = discrete.displacement(problem.model, q, problem.params)[0]
@@ -238,9 +240,11 @@ def _continuous(problem: Problem, run: _Run, opts: Options) -> _Run:
         run = _Run(more.q, more.status, run.history + more.history[1:], more.residual,
                    run.iterations + more.iterations, more.qp_status)
         q = run.q
-    if worst > 0.0:
-        run.status = Status.INADMISSIBLE  # never reported as a solution
-    elif run.status is Status.CONVERGED:
+    if worst > 0.0 and run.status is not Status.DEGENERATE:
+        # never reported as a solution (a degenerate stroke is none anyway: it reports where
+        # it shrinks to)
+        run.status = Status.INADMISSIBLE
+    elif miss > opts.distance_rtol and run.status is Status.CONVERGED:
         run.status = Status.UNREACHED
     return run
 

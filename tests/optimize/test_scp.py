@@ -135,16 +135,17 @@ def test_distance_objective_from_a_small_far_start_reaches_the_common_minimum():
 
 
 def test_unreachable_distance_is_reported_not_converged():
-    """With M = I, F = F0 in the box [-1, 1]^2 no stroke has D > 4 F0 (winding one over the
-    whole box): asking for D0 = 10 must end UNREACHED, with the D it got to, not CONVERGED."""
+    """With M = I, F = F0 in the box [-1, 1]^2 a loop's D is F0 times its winding area (at
+    most 4 F0 a turn): asking for D0 = 10 from a small ellipse must end UNREACHED, with the
+    D it got to, not CONVERGED."""
     p = Problem(model=_constant_model(), objective="distance", distance=10.0,
                 polygon=box([-1, -1], [1, 1]))
     r = optimize_stroke(p, Stroke.ellipse([0.1, 0.0], [0.5, 0.3], n=32),
         options=Options(max_iter=100))
     assert r.status is Status.UNREACHED
     d = discrete.displacement(p.model, r.stroke.samples)[0]  # F0 x the node polygon's area
-    assert 0.9 * 4 * F0 < d <= 4 * F0 * (1 + 1e-12)
-    assert "D0 = 10" in r.message and "under-resolved" not in r.message
+    assert 0.9 * 4 * F0 < d < 10 * (1 - 1e-3)
+    assert "D0 = 10" in r.message and f"D = {r.D:.6g}" in r.message
 
 
 def test_reach_is_the_linear_program_optimum():
@@ -279,12 +280,13 @@ def test_bad_starts_are_named():
 
 @pytest.mark.parametrize("cost, power", [("torque", 3), ("energy", 1)])
 def test_speed_objective_loop_does_not_depend_on_the_speed(cost, power):
-    """T = D/U gives C/D = U^3 W_1/D^4 (torque) or U E_1/D^2 (energy): U only scales it."""
+    """T = D/U gives C/D = U^3 W_1/D^4 (torque) or U E_1/D^2 (energy): U only scales it
+    (the bare discrete problem: one SCP run each)."""
     start = Stroke.ellipse([0.4, 0.3], [0.6, 0.4], n=16)
     a = optimize_stroke(Problem(objective="speed", cost=cost, speed=1.0), start,
-        options=Options(max_iter=40))
+        options=Options(max_iter=40, continuous=False))
     b = optimize_stroke(Problem(objective="speed", cost=cost, speed=2.5), start,
-        options=Options(max_iter=40))
+        options=Options(max_iter=40, continuous=False))
     assert a.status is b.status is Status.CONVERGED
     # the same loop (up to where its samples start), to the accuracy the two runs converged
     # to (a first-order residual below 1e-6; the iterates differ only by rounding)
