@@ -32,6 +32,7 @@ from geoflap.analysis.smallstroke import infimum, optimal_small_stroke
 from geoflap.dynamics.efficiency import evaluate
 from geoflap.io import atomic_write
 from geoflap.model.params import PAPER
+from geoflap.optimize.options import Options
 from geoflap.optimize.scp import Problem, optimize_stroke
 from geoflap.stroke.stroke import Stroke
 
@@ -118,9 +119,10 @@ def _frontier(problem: Problem, start: Stroke, targets: np.ndarray, settings: Se
     from geoflap.analysis.frontier import Frontier
 
     head = trace_frontier(problem, start, targets[:-1], settings.nodes,
-                          settings.frontier_max_iter, progress=progress)
+                          Options(max_iter=settings.frontier_max_iter), progress=progress)
     last = optimize_stroke(replace(problem, distance=float(targets[-1])), speed_optimum,
-                           nodes=settings.nodes, max_iter=settings.frontier_max_iter)
+                           nodes=settings.nodes,
+                           options=Options(max_iter=settings.frontier_max_iter))
     progress(len(targets) - 1, last)
     results = (*head.results, last)
     C = np.array([r.W for r in results])
@@ -298,7 +300,7 @@ def run(out: Path, settings: Settings = Settings(), workers: int | None = None,
     for n in settings.convergence_nodes:
         say(f"convergence in the number of nodes: N = {n}")
         r = optimize_stroke(problems["speed"], _inside(best_strokes["speed"].resampled(n), poly),
-                            nodes=n, max_iter=settings.max_iter)
+                            nodes=n, options=Options(max_iter=settings.max_iter))
         conv.append({"nodes": n, "discrete": r.discrete_value, "continuous": r.value,
                      "D": abs(r.D), "status": r.status.name})
     for prev, c in zip(conv, conv[1:], strict=False):

@@ -265,8 +265,10 @@ def test_cli_json_and_best_stroke_evaluates_to_the_same_D(reference, tmp_path):
     minima = json.loads((out / "minima.json").read_text())
     assert [m["value"] for m in minima["minima"]] == [m.value for m in reference.minima]
     assert len(minima["minima"][0]["theta1"]) == 16
-    # --allow-outside: a 16-node optimum constrained at its nodes leaves the diamond between them
-    e = run("evaluate", "--stroke", summary["stroke_file"], "--json", "--allow-outside")
+    # the optimiser holds D = D0 for the stroke's interpolant, which evaluate integrates
+    assert r.exit_code == 0, r.output
+    assert summary["converged"] and summary["target_D"] == 0.3
+    e = json.loads(run("evaluate", "--stroke", summary["stroke_file"], "--json").stdout)
     assert e.exit_code == 0, e.output
     evaluated = json.loads(e.stdout)
     assert abs(evaluated["D"] - summary["D"]) <= 1e-9
@@ -284,18 +286,12 @@ def test_cli_distance_objective(tmp_path):
     r = run("optimize", "--objective", "distance", "--distance", "0.3", "--period", "2",
             *CLI_SMALL, "--starts", "2", "--workers", "1", "--out", str(tmp_path), "--json")
     summary = json.loads(r.stdout)
-    # at 16 nodes the interpolant's D misses D0 = 0.3 by ~2 % (the discrete D meets it):
-    # written, marked, and exit 1 (geoflap.cli.optimize.DISTANCE_RTOL = 1 %)
-    missed = abs(summary["D"] / 0.3 - 1) > 0.01
-    assert r.exit_code == (1 if missed else 0), r.output
-    assert summary["converged"] is not missed and summary["target_D"] == 0.3
-    if missed:
-        assert "raise --nodes" in r.output
-    e = json.loads(run("evaluate", "--stroke", summary["stroke_file"], "--json",
-                       "--allow-outside").stdout)
+    # the optimiser's numbers are the interpolant's, and so are evaluate's
+    e = run("evaluate", "--stroke", summary["stroke_file"], "--json")
     assert e["period"] == 2.0
     assert e["E"] == pytest.approx(summary["value"], rel=1e-9)  # distance: C at period T
-    assert e["D"] == pytest.approx(0.3, rel=0.05)  # D = D0 holds for the discrete D
+    # D = D0 for the interpolant (to 1e-9 once converged; 30 iterations may stop short)
+    assert e["D"] == pytest.approx(0.3, rel=1e-6)
 
 
 @pytest.mark.parametrize(("args", "named"), [
