@@ -7,9 +7,8 @@ import json
 from pathlib import Path
 
 import click
-import numpy as np
 
-from geoflap.cli.common import fail, load_stroke, physical_options
+from geoflap.cli.common import fail, load_stroke, output_path, physical_options
 
 #: Default region per model: GeometricSystemPlotter's box for chain3, the paper's diamond.
 _DEFAULT_REGION = {"chain3": "box:-2.5,-2.5,2.5,2.5", "flapper4": "diamond"}
@@ -19,6 +18,8 @@ _REGION_HELP = ("region of shape space: box:lo1,lo2,hi1,hi2, diamond, diamond:R,
 
 
 def _region(spec: str | None, model):
+    import numpy as np
+
     from geoflap.admissible.region import parse_polygon
     from geoflap.coordinates.domain import Box, ConvexPolygon
 
@@ -82,7 +83,7 @@ def optimal(model, params, base_frame, region, degree, metric, translation, out,
     """Compute the minimum-perturbation body frame over a region; write it and its maps."""
     reg = _region(region, model)
     fr = _optimal(model, params, base_frame, reg, degree, metric, translation)
-    out.mkdir(parents=True, exist_ok=True)
+    output_path(out, "--out", folder=True, create=True)
     files = [str(fr.save(out / "optimal_frame.json"))]
     if not no_figures:
         from geoflap.coordinates import maps
@@ -174,7 +175,8 @@ def estimates_command(model, params, ellipse, stroke, samples, frame, frame_file
 @click.option("--ellipse", "ellipses", multiple=True, help="strokes to draw 'c1,c2,r1,r2[,tilt]'")
 @click.option("--frame", default=None, help="colour by -DA of this SE(2) frame, or 'optimal'")
 @click.option("--row", type=click.Choice(["x", "y", "beta"]), default="x", show_default=True)
-@click.option("--out", type=click.Path(path_type=Path), default=Path("stretch.png"),
+@click.option("--out", type=click.Path(path_type=Path),
+              default=Path("results/coordinates/stretch.png"),
               show_default=True, help="PNG (a PDF beside it)")
 @click.option("--json", "as_json", is_flag=True, help="print one JSON object")
 def stretch(model, params, box_spec, grid, ellipses, frame, row, out, as_json) -> None:
@@ -209,6 +211,7 @@ def stretch(model, params, box_spec, grid, ellipses, frame, row, out, as_json) -
         fig = maps.stretch_map(st, colour, ("x", "y", "beta").index(row), strokes)
     except ValueError as exc:
         fail(str(exc))
+    output_path(out, "--out", suffixes=(".png",), create=True)
     files = [str(p) for p in maps.save(fig, out)]
     obj = {"model": model.name, "region": box.describe(), "grid": grid, **st.distortion(),
            "files": files}

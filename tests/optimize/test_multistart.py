@@ -265,10 +265,8 @@ def test_cli_json_and_best_stroke_evaluates_to_the_same_D(reference, tmp_path):
     minima = json.loads((out / "minima.json").read_text())
     assert [m["value"] for m in minima["minima"]] == [m.value for m in reference.minima]
     assert len(minima["minima"][0]["theta1"]) == 16
-    # the optimiser holds D = D0 for the stroke's interpolant, which evaluate integrates
-    assert r.exit_code == 0, r.output
-    assert summary["converged"] and summary["target_D"] == 0.3
-    e = json.loads(run("evaluate", "--stroke", summary["stroke_file"], "--json").stdout)
+    # the optimiser's numbers are the interpolant's, and so are evaluate's
+    e = run("evaluate", "--stroke", summary["stroke_file"], "--json")
     assert e.exit_code == 0, e.output
     evaluated = json.loads(e.stdout)
     assert abs(evaluated["D"] - summary["D"]) <= 1e-9
@@ -284,14 +282,16 @@ def test_cli_json_and_best_stroke_evaluates_to_the_same_D(reference, tmp_path):
 
 def test_cli_distance_objective(tmp_path):
     r = run("optimize", "--objective", "distance", "--distance", "0.3", "--period", "2",
-            *CLI_SMALL, "--starts", "2", "--workers", "1", "--out", str(tmp_path), "--json")
+            *CLI_SMALL, "--starts", "2", "--nodes", "24", "--max-iter", "300", "--workers", "1",
+            "--out", str(tmp_path), "--json")
     summary = json.loads(r.stdout)
-    # the optimiser's numbers are the interpolant's, and so are evaluate's
-    e = run("evaluate", "--stroke", summary["stroke_file"], "--json")
+    # the optimiser holds D = D0 for the stroke's interpolant, which evaluate integrates
+    assert r.exit_code == 0, r.output
+    assert summary["converged"] and summary["target_D"] == 0.3
+    e = json.loads(run("evaluate", "--stroke", summary["stroke_file"], "--json").stdout)
     assert e["period"] == 2.0
     assert e["E"] == pytest.approx(summary["value"], rel=1e-9)  # distance: C at period T
-    # D = D0 for the interpolant (to 1e-9 once converged; 30 iterations may stop short)
-    assert e["D"] == pytest.approx(0.3, rel=1e-6)
+    assert e["D"] == pytest.approx(0.3, rel=1e-9)  # D = D0 for the interpolant
 
 
 @pytest.mark.parametrize(("args", "named"), [
