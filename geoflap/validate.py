@@ -63,3 +63,12 @@ def _bound(name: str, params, vertices: tuple, n: int, row: int) -> tuple[float,
         area = h[0] * h[1]
         best = np.maximum(best, [np.maximum(F, 0).sum() * area, np.maximum(-F, 0).sum() * area])
     return float(best[0] * REACH_MARGIN), float(best[1] * REACH_MARGIN)
+
+
+def check_period(period: float | np.ndarray) -> np.ndarray:
+    """The stroke period(s) ``T`` as an array, finite and ``> 0`` (else a ``ValueError`` naming
+    the value)."""
+    T = np.asarray(period, dtype=float)
+    if not np.all(np.isfinite(T)) or np.any(T <= 0):
+        raise ValueError(f"period must be finite and > 0, got {period!r}")
+    return T

@@ -118,13 +118,13 @@ def frontier(model, params, cost, period, polygon, dmin, dmax, points, nodes, ma
     never drawn as frontier points, and make the command exit 1."""
     import numpy as np
 
-    from geoflap.cli.optimize import DISTANCE_RTOL, _check_reach
+    from geoflap.cli.optimize import DISTANCE_RTOL, check_reach
 
     if not (0 < dmin < dmax) or points < 2 or nodes < 8 or not np.isfinite(dmax):
         fail(f"need 0 < --dmin < --dmax (finite), --points >= 2 and --nodes >= 8; got "
              f"dmin={dmin}, dmax={dmax}, points={points}, nodes={nodes}")
     poly = polygon_option(polygon)
-    _check_reach(model, params, poly, dmax, "--dmax")
+    check_reach(model, params, poly, dmax, "--dmax")
     out = default_output(out, "frontier", settings_key(
         f"{model.name}-{cost}", params=params.__dict__, period=period,
         polygon=poly.vertices, d=[dmin, dmax, points], nodes=nodes, max_iter=max_iter),

@@ -70,7 +70,7 @@ def _problem(model, params, objective, cost, distance, speed, period, polygon):
     if distance is not None and distance == 0:
         fail("--distance must be non-zero (the signed distance per stroke D0), got 0")
     if distance is not None:
-        _check_reach(model, params, polygon, distance, "--distance")
+        check_reach(model, params, polygon, distance, "--distance")
     from geoflap.optimize.scp import Problem
 
     return Problem(model=model.name, params=params, objective=objective, cost=cost,
@@ -78,7 +78,7 @@ def _problem(model, params, objective, cost, distance, speed, period, polygon):
                    speed=1.0 if speed is None else speed, distance=distance, polygon=polygon)
 
 
-def _check_reach(model, params, polygon, distance: float, option: str) -> None:
+def check_reach(model, params, polygon, distance: float, option: str) -> None:
     """Refuse a target ``|D0|`` beyond what any loop winding once can reach
     (:func:`geoflap.validate.displacement_bound`)."""
     from geoflap.validate import displacement_bound

@@ -31,12 +31,13 @@ import numpy as np
 
 from geoflap.admissible.polygon import Region, diamond
 from geoflap.dynamics.displacement import holonomy, periodic_samples
-from geoflap.dynamics.torque import _period, discrete_torques, inverse_dynamics
+from geoflap.dynamics.torque import discrete_torques, inverse_dynamics
 from geoflap.geometry import continuous
 from geoflap.geometry.local_connection import connection
 from geoflap.geometry.reduction import reduce
 from geoflap.model.params import PAPER, LinkParams
 from geoflap.model.registry import Model, get_model
+from geoflap.validate import check_period
 
 #: ``|D|`` below this fraction of the loop's squared extent counts as zero displacement.
 DEGENERATE_RTOL = 1e-12
@@ -263,7 +264,7 @@ def evaluate(
                          f"{torque_method!r}")
     if isinstance(rtol, bool) or not isinstance(rtol, float | int) or not 1e-14 <= rtol < 1:
         raise ValueError(f"rtol must be a number in [1e-14, 1), got {rtol!r}")
-    T = np.broadcast_to(_period(period), th.shape[:-2])
+    T = np.broadcast_to(check_period(period), th.shape[:-2])
     per_block = max(1, BLOCK_SAMPLES // th.shape[-2])
     batch = int(np.prod(th.shape[:-2]))
     if not isinstance(workers, int) or workers < 1:

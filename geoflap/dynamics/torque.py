@@ -28,13 +28,7 @@ from geoflap.geometry import continuous
 from geoflap.geometry.reduction import Reduced, reduce
 from geoflap.model.params import PAPER, LinkParams
 from geoflap.model.registry import Model
-
-
-def _period(period: float | np.ndarray) -> np.ndarray:
-    T = np.asarray(period, dtype=float)
-    if not np.all(np.isfinite(T)) or np.any(T <= 0):
-        raise ValueError(f"period must be finite and > 0, got {period!r}")
-    return T
+from geoflap.validate import check_period
 
 
 def christoffel(
@@ -74,7 +68,7 @@ def torques(
 def torques_from(r: Reduced, samples: np.ndarray, period: float | np.ndarray) -> np.ndarray:
     """:func:`torques` from an already evaluated :class:`~geoflap.geometry.reduction.Reduced`
     (``order >= 1``) at the samples."""
-    vel, acc = continuous.derivatives(samples, _period(period))  # exact, Nyquist included
+    vel, acc = continuous.derivatives(samples, check_period(period))  # exact, Nyquist included
     return inverse_dynamics(r, vel, acc)
 
 
@@ -125,7 +119,7 @@ def discrete_torques(
     """(b) Torques of the forced discrete Euler-Lagrange equations at the samples (..., N, 2)."""
     th = np.asarray(samples, dtype=float)
     n = th.shape[-2]
-    h = _period(period)[..., None, None] / n
+    h = check_period(period)[..., None, None] / n
     nxt = np.roll(th, -1, axis=-2)
     r = reduce(model, 0.5 * (th + nxt), params, order=1)
     d1, d2 = discrete_lagrangian_derivatives(r.M, r.dM, nxt - th, h)  # for the step k -> k+1
@@ -147,7 +141,7 @@ def torque_effort(
     ``'discrete'``: the discrete torques' trapezoidal sum at the samples.
     """
     th = np.asarray(samples, dtype=float)
-    T = np.broadcast_to(_period(period), th.shape[:-2])
+    T = np.broadcast_to(check_period(period), th.shape[:-2])
     if method == "discrete":
         tau = discrete_torques(model, th, T, params)
         return T * np.mean(np.sum(tau**2, axis=-1), axis=-1)
@@ -174,7 +168,7 @@ def energy_cost(
     """Mechanical-energy cost ``E = integral_0^T thetadot^T M thetadot dt`` of the
     interpolant, shape (...), to ``rtol`` relative (as :func:`torque_effort`)."""
     th = np.asarray(samples, dtype=float)
-    T = np.broadcast_to(_period(period), th.shape[:-2])
+    T = np.broadcast_to(check_period(period), th.shape[:-2])
     Tf = np.ascontiguousarray(T).reshape(-1)
 
     def integrand(fine, vel, acc, index: np.ndarray) -> np.ndarray:
@@ -199,5 +193,5 @@ def energy_cost_from(r: Reduced, samples: np.ndarray, period: float | np.ndarray
     """``E`` by the trapezoidal rule at the samples themselves, from an evaluated
     :class:`~geoflap.geometry.reduction.Reduced` (the interpolant's ``E`` only when the
     samples resolve the integrand; :func:`energy_cost` refines)."""
-    T = _period(period)
+    T = check_period(period)
     return np.mean(_energy_integrand(r, continuous.derivatives(samples)[0], T), axis=-1)

@@ -27,12 +27,10 @@ sin phi)``. Lengths are in the units of ``a``, times in units of the period ``T`
 
 from __future__ import annotations
 
-import contextlib
 import math
 import numbers
 import os
 import shutil
-import tempfile
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -46,6 +44,7 @@ from matplotlib.patches import Ellipse, FancyArrowPatch, Patch
 from geoflap.admissible.region import Polygon
 from geoflap.dynamics.displacement import body_path, net_displacement
 from geoflap.geometry import se2
+from geoflap.io import atomic_path
 from geoflap.model.params import PAPER, LinkParams
 from geoflap.model.registry import Frame, Model, get_model
 from geoflap.plot.shape_space import curvature_map, shape_labels
@@ -707,19 +706,11 @@ def animate(
         writer = animation.FFMpegWriter(fps=fps)
     fig.canvas.draw()
     fig.set_layout_engine("none")  # lay out once: the axes do not change between frames
-    fd, tmp = tempfile.mkstemp(dir=out.parent, prefix=f".{out.name}.", suffix=suffix)
-    os.close(fd)
     try:
-        with writer.saving(fig, tmp, dpi):
+        with atomic_path(out) as tmp, writer.saving(fig, str(tmp), dpi):
             for f in range(n_frames):
                 draw(f)
                 writer.grab_frame()
-        os.chmod(tmp, 0o644)
-        os.replace(tmp, out)
-    except BaseException:
-        with contextlib.suppress(FileNotFoundError):
-            os.unlink(tmp)
-        raise
     finally:
         plt.close(fig)
     return out

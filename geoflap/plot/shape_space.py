@@ -6,24 +6,22 @@ Shape-space axes are labelled with the model's symbols (``theta_1, theta_2`` for
 
 from __future__ import annotations
 
-import os
-import tempfile
+import io
 from pathlib import Path
 
-import matplotlib
+import matplotlib.pyplot as plt
+import numpy as np
 
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
-
-from geoflap.admissible.region import Polygon, diamond  # noqa: E402
-from geoflap.geometry.local_connection import curvature  # noqa: E402
-from geoflap.model.params import PAPER, LinkParams  # noqa: E402
-from geoflap.model.registry import Model, get_model  # noqa: E402
+from geoflap.admissible.region import Polygon, diamond
+from geoflap.geometry.local_connection import curvature
+from geoflap.io import atomic_write
+from geoflap.model.params import PAPER, LinkParams
+from geoflap.model.registry import Model, get_model
 
 _TEX = {"theta1": r"$\theta_1$", "theta2": r"$\theta_2$", "alpha1": r"$\alpha_1$",
         "alpha2": r"$\alpha_2$"}
-plt.rcParams.update({"font.size": 11, "axes.labelsize": 12, "savefig.dpi": 200})
+#: Resolution of the written raster figures (dots per inch).
+FIGURE_DPI = 200
 
 
 def shape_labels(model: Model) -> tuple[str, str]:
@@ -83,14 +81,13 @@ def curvature_map(
 
 
 def save_figure(fig: plt.Figure, path: str | Path, pdf: bool = False) -> list[Path]:
-    """Write ``fig`` atomically (temporary file, then rename); also a PDF when ``pdf``."""
+    """Write ``fig`` (at :data:`FIGURE_DPI`) through :func:`geoflap.io.atomic_write`; also a
+    PDF beside it when ``pdf``."""
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     targets = [path] + ([path.with_suffix(".pdf")] if pdf and path.suffix != ".pdf" else [])
     for target in targets:
-        fd, tmp = tempfile.mkstemp(dir=target.parent, suffix=target.suffix)
-        os.close(fd)
-        fig.savefig(tmp, format=target.suffix.lstrip("."))
-        os.chmod(tmp, 0o644)
-        os.replace(tmp, target)
+        buf = io.BytesIO()
+        fig.savefig(buf, format=target.suffix.lstrip("."), dpi=FIGURE_DPI)
+        atomic_write(target, buf.getvalue())
     return targets

@@ -219,7 +219,7 @@ def refine_mesh(mesh: Mesh, field: Field, rounds: int = 4, tol: float = 0.05,
 
 
 # --------------------------------------------------------------------- per-triangle bounds
-def _sub_lattice(sub: int) -> tuple[np.ndarray, np.ndarray]:
+def sub_lattice(sub: int) -> tuple[np.ndarray, np.ndarray]:
     """Barycentric lattice points ``(p, 3)`` of order ``sub`` and its collinear neighbour
     triples ``(k, 3)`` (middle point second), grouped by direction ``(k,)``."""
     pts = [(i, j, sub - i - j) for i in range(sub + 1) for j in range(sub + 1 - i)]
@@ -349,7 +349,7 @@ def triangle_enclosures(mesh: Mesh, field: Field, split: int = 8,
 def triangle_bounds(mesh: Mesh, field: Field, sub: int = 4) -> TriangleBounds:
     """Sampled bounds of ``F`` and ``M`` on every triangle (module docstring): ``F`` and ``M``
     at the barycentric lattice of order ``sub``; ``C = sqrt(1 + eta_T) (M_T/det M_T)^(1/2)``."""
-    bary, triples = _sub_lattice(sub)
+    bary, triples = sub_lattice(sub)
     pts = np.einsum("pi,tid->tpd", bary, mesh.corners)  # (t, p, 2)
     F = field.F(pts)
     f_pos, f_neg = _max_bound(F, triples), _max_bound(-F, triples)

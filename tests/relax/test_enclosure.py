@@ -15,7 +15,7 @@ from geoflap.model.registry import get_model
 from geoflap.relax import interval
 from geoflap.relax.bound import certified_bound
 from geoflap.relax.interval import Interval
-from geoflap.relax.mesh import _sub_lattice, build_mesh, triangle_enclosures
+from geoflap.relax.mesh import build_mesh, sub_lattice, triangle_enclosures
 from geoflap.relax.program import Field, Relaxation, model_field
 
 RNG = np.random.default_rng(7)
@@ -130,7 +130,7 @@ def test_triangle_enclosures_contain_dense_samples():
     field = model_field("flapper4")
     mesh = build_mesh(diamond(), 9)
     tb = triangle_enclosures(mesh, field, split=4)
-    bary, _ = _sub_lattice(12)
+    bary, _ = sub_lattice(12)
     pts = np.einsum("pi,tid->tpd", bary, mesh.corners)
     F = field.F(pts)
     assert np.all(F.max(axis=1) <= tb.f_pos) and np.all(-F.min(axis=1) <= tb.f_neg)
