@@ -55,7 +55,7 @@ from geoflap.stroke import Stroke
 #: A limit counts as active where the constraint is within this fraction of its bound.
 ACTIVE_RTOL = 1e-4
 #: Default collocation points and harmonics of the timing.
-POINTS = 256
+POINTS = 512
 HARMONICS = 32
 
 
@@ -422,12 +422,13 @@ def max_speed(
     """Maximise the mean speed ``U = D/T*`` over loops of ``loop_harmonics`` harmonics inside
     ``region`` (default the paper's diamond), each timed by :func:`fastest_timing`.
 
-    SLSQP with forward-difference gradients of ``U`` (steps of 1e-4 rad) from ``starts`` ellipses; the region is
-    imposed at ``8 n`` points of each loop (linear in the coefficients). The search runs on a
-    coarse timing grid (``points``, ``harmonics``); the best loop is then re-timed on the
-    default grid. By the scaling law the best loop does not depend on ``tau_max`` (the search
-    runs at ``tau_max`` = 1 and is rescaled; ``power_max`` enters as ``power_max /
-    tau_max^3/2``).
+    SLSQP with forward-difference gradients of ``U`` (steps of 1e-4 rad) from ``starts``
+    ellipses; the region is imposed at ``16 n`` points of each loop (linear in the
+    coefficients), tightened by the curve's excursion bound between them. The search runs on
+    a coarse timing grid (``points``, ``harmonics``); the best loop is then re-timed on the
+    default grid. By the scaling law the best loop does not depend on ``tau_max``: the search
+    runs at ``tau_max = 1`` (``power_max`` as ``power_max / tau_max^3/2``) and ``U`` is
+    rescaled by ``tau_max^1/2``.
     """
     from scipy.optimize import minimize
 
@@ -449,7 +450,7 @@ def max_speed(
         S[:, d, d] = 1.0
         S[:, d, 2 + 2 * np.arange(K) + d] = np.cos(ph)
         S[:, d, 2 + 2 * K + 2 * np.arange(K) + d] = np.sin(ph)
-    L = continuous.interpolation_matrix(n, 8 * n)  # (8n, n)
+    L = continuous.interpolation_matrix(n, 16 * n)  # (16n, n)
     G, h = poly.inequalities()
     rows = np.einsum("pk,ed,kdv->pev", L, G, S).reshape(-1, S.shape[-1])
     rhs = np.broadcast_to(h, (L.shape[0], h.size)).reshape(-1)
@@ -476,9 +477,14 @@ def max_speed(
             g[i] = (speed(v + e) - f0) / step
         return g
 
+    def inside(v: np.ndarray) -> np.ndarray:
+        # the rows at 16 n points, tightened by the bound on the curve's excursion between
+        # them (Polygon.curve_margin), so a feasible loop is admissible everywhere
+        return rhs - rows @ v - poly.curve_margin(S @ v, L.shape[0])
+
     rng = np.random.default_rng(seed)
     best, results = None, []
-    for j in range(starts):
+    for _ in range(starts):
         v0 = np.zeros(S.shape[-1])
         r = 0.6 + 0.3 * rng.random()
         ang = rng.uniform(0, np.pi)
@@ -488,8 +494,7 @@ def max_speed(
         if speed(v0) < 0:
             v0[2 + 2 * K:] *= -1  # the orientation that swims forward
         res = minimize(lambda v: -speed(v), v0, jac=lambda v: -grad(v), method="SLSQP",
-                       constraints=[{"type": "ineq", "fun": lambda v: rhs - rows @ v,
-                                     "jac": lambda v: -rows}],
+                       constraints=[{"type": "ineq", "fun": inside, "jac": lambda v: -rows}],
                        options={"maxiter": maxiter, "ftol": 1e-9})
         results.append(-float(res.fun))
         if best is None or -res.fun > -best.fun:

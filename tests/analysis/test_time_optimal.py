@@ -40,7 +40,7 @@ def test_faster_than_the_loops_own_timing(loop, unit):
 def test_torque_limit_holds_on_the_returned_stroke(unit):
     # geoflap's own torques on the interpolant of the stroke resampled uniformly in time
     check = check_limits(MODEL, unit.stroke, 1.0, points=8 * unit.stroke.n)
-    assert check.excess <= 2e-3  # stated tolerance: collocation + resampling error
+    assert check.excess <= 1e-3  # stated tolerance: between the collocation points
     assert check.excess >= -2e-3  # and the limit is reached: the timing is tight
     assert unit.active_torque.any()
 
@@ -51,20 +51,23 @@ def test_tau_max_scaling_law_exact(loop, unit):
     assert fast.T == pytest.approx(unit.T / 2, rel=1e-9)
     assert fast.U == pytest.approx(2 * unit.U, rel=1e-9)
     assert fast.D == unit.D
-    # the physics behind it, with geoflap's own torques: same samples, half the period,
-    # four times the torques
-    a = check_limits(MODEL, unit.stroke, 1.0)
+    # the same loop timing (two solves agree to the solver's accuracy) ...
+    np.testing.assert_allclose(fast.stroke.samples, unit.stroke.samples, atol=1e-7)
+    # ... and the physics behind the law, with geoflap's own torques: the same samples at
+    # half the period have exactly four times the torques
+    a = check_limits(MODEL, fast.stroke.with_period(2 * fast.T), 1.0)
     b = check_limits(MODEL, fast.stroke, lam2)
     np.testing.assert_allclose(b.max_tau, lam2 * a.max_tau, rtol=1e-9)
+    assert a.excess == pytest.approx(b.excess, abs=1e-9)
 
 
 def test_density_scaling_is_the_torque_law(loop, unit):
     # M scales with the common density: the same as dividing tau_max by it. The program is
     # solved afresh here (no shared normalisation), so this checks the solver to its accuracy.
     heavy = dataclasses.replace(PAPER, rho_s=3.0, rho_f=3.0)
-    res = fastest_timing(MODEL, unit.stroke.with_period(1.0), 1.0, heavy)
-    # the stroke of `unit` is the same loop, re-parametrised: T* must match sqrt(3) T*
-    assert res.T == pytest.approx(math.sqrt(3.0) * unit.T, rel=2e-3)
+    res = fastest_timing(MODEL, loop, 1.0, heavy)
+    assert res.T == pytest.approx(math.sqrt(3.0) * unit.T, rel=1e-6)
+    assert res.D == pytest.approx(unit.D, rel=1e-9)  # D does not depend on the density
 
 
 def test_reversed_loop_same_period_opposite_D(loop, unit):
