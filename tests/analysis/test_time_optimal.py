@@ -81,6 +81,7 @@ def test_converges_from_above_with_harmonics(loop):
     assert all(b <= a * (1 + 1e-7) for a, b in zip(Ts, Ts[1:], strict=False))
 
 
+@pytest.mark.slow
 def test_power_form_agrees_with_torque_form(loop, unit):
     # a power limit far above what the torque-limited optimum uses: the sdot^3 program
     # must find the same period as the linear one (two discretisations of one problem)
@@ -88,6 +89,7 @@ def test_power_form_agrees_with_torque_form(loop, unit):
     assert loose.T == pytest.approx(unit.T, rel=5e-3)
 
 
+@pytest.mark.slow
 def test_power_limit_scaling_and_check(loop):
     base = fastest_timing(MODEL, loop, 1.0, power_max=0.05)
     assert base.active_power.any()
