@@ -38,6 +38,7 @@ does not bound the speed of a periodic stroke: the constant-kinetic-energy timin
 
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass
 
@@ -152,8 +153,8 @@ def _basis(points: int, harmonics: int) -> tuple[np.ndarray, np.ndarray]:
 
 
 @dataclass(frozen=True)
-class _Coefficients:
-    """``tau = c_a a + c_b b`` and ``P = pm (b'/2) sqrt(b) + pd b^3/2`` at the grid."""
+class TorqueCoefficients:
+    """``tau = c_a a + c_b b`` and ``P = (m/2) b' sqrt(b) + (m'/2) b^3/2`` at the grid."""
 
     ca: np.ndarray  # (P, 2): M q'
     cb: np.ndarray  # (P, 2): M q'' + Gamma(q', q')
@@ -162,13 +163,14 @@ class _Coefficients:
 
 
 def loop_coefficients(model: str | Model, samples: np.ndarray, points: int,
-                      params: LinkParams = PAPER) -> _Coefficients:
+                      params: LinkParams = PAPER) -> TorqueCoefficients:
     """The coefficients of the torques in ``(a, b)`` at ``points`` uniform ``s``."""
     q, dq, ddq = continuous.upsample_with_derivatives(np.asarray(samples, float), points)
     r = reduce(model, q, params, order=1)
     ca = inverse_dynamics(r, np.zeros_like(dq), dq)  # M q'
     cb = inverse_dynamics(r, dq, ddq)  # M q'' + Gamma(q', q')
-    return _Coefficients(ca, cb, np.einsum("pi,pi->p", dq, ca), 2 * np.einsum("pi,pi->p", dq, cb))
+    m, dm = np.einsum("pi,pi->p", dq, ca), 2 * np.einsum("pi,pi->p", dq, cb)
+    return TorqueCoefficients(ca, cb, m, dm)
 
 
 class _Program:
@@ -206,7 +208,7 @@ class _Program:
             objective = cp.sum(cp.power(y, -1.0 / 3.0)) / points
         self.problem = cp.Problem(cp.Minimize(objective), cons)
 
-    def solve(self, c: _Coefficients, p_n: float | None) -> tuple[str, np.ndarray | None]:
+    def solve(self, c: TorqueCoefficients, p_n: float | None) -> tuple[str, np.ndarray | None]:
         import cvxpy as cp
 
         for i in range(2):
@@ -225,15 +227,10 @@ class _Program:
         return status, np.asarray(self.z.value, float)
 
 
-_PROGRAMS: dict[tuple[int, int, bool], _Program] = {}
-
-
+@functools.lru_cache(maxsize=8)
 def _program(points: int, harmonics: int, power: bool) -> _Program:
-    # a cache of compiled programs (pure function of the key; compiling costs ~0.1-1 s)
-    key = (points, harmonics, power)
-    if key not in _PROGRAMS:
-        _PROGRAMS[key] = _Program(points, harmonics, power)
-    return _PROGRAMS[key]
+    # compiled programs are reused: compiling costs ~0.1-1 s, a re-solve only the solver
+    return _Program(points, harmonics, power)
 
 
 def _normalised_period(model, samples, points, harmonics, params, p_n):
@@ -250,7 +247,7 @@ def _normalised_period(model, samples, points, harmonics, params, p_n):
     return status, T, z, c
 
 
-def _uniform_period(c: _Coefficients, tau_max: float, power_max: float | None) -> float:
+def _uniform_period(c: TorqueCoefficients, tau_max: float, power_max: float | None) -> float:
     """Shortest period of the loop's own (constant ``sdot``) timing: ``b = 1/T^2``,
     ``tau = c_b / T^2``, ``P = (m'/2) / T^3``."""
     T = math.sqrt(float(np.abs(c.cb).max()) / tau_max)
