@@ -30,6 +30,7 @@ nav:
       - Small-stroke limit: methods/small-strokes.md
       - The frontier: methods/frontier.md
       - Relaxation and certified bound: methods/relaxation.md
+      - Fastest swimming (torque limits): time-optimal.md
   - Benchmarks: benchmarks.md
   - API reference:
       - Overview: api/index.md
