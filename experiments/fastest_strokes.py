@@ -18,7 +18,12 @@ from pathlib import Path
 
 import numpy as np
 
-from geoflap.analysis.time_optimal import check_limits, fastest_timing, max_speed
+from geoflap.analysis.time_optimal import (
+    check_limits,
+    fastest_timing,
+    loop_coefficients,
+    max_speed,
+)
 from geoflap.stroke import Stroke
 
 MODEL = "flapper4"
@@ -67,13 +72,19 @@ def main() -> None:
               f"{r.U / np.sqrt(tau):.10f}")
     print("3b. power limit at tau_max = 1 (the best loop, re-timed)")
     base = fastest_timing(MODEL, tm.stroke.resampled(64), 1.0)
-    for p in (0.01, 0.03, 0.1, 0.3, 1.0):
+    c = loop_coefficients(MODEL, tm.stroke.resampled(64).samples, 4096)
+    g = c.cb / c.m[:, None] - c.ca * (c.dm / (2 * c.m**2))[:, None]
+    u_ke = base.D / np.mean(np.sqrt(c.m * np.abs(g).max()))
+    print(f"constant kinetic energy timing (zero power): U = {u_ke:.6f}; torque only: U = "
+          f"{base.U:.6f}")
+    for p in (0.001, 0.01, 0.03, 0.1, 0.3, 1.0):
         r = fastest_timing(MODEL, tm.stroke.resampled(64), 1.0, power_max=p)
         lam = 2.0
         s = fastest_timing(MODEL, tm.stroke.resampled(64), lam**2, power_max=p * lam**3)
-        print(f"P_max = {p:5.2f}  U = {r.U:.6f}  U/U_torque = {r.U / base.U:.4f}  "
-              f"power active {r.active_fraction['power']:.2f}  "
-              f"U(4 tau, 8 P) / 2U = {s.U / (2 * r.U):.12f}")
+        ex = check_limits(MODEL, r.stroke, 1.0, p).excess
+        print(f"P_max = {p:5.3f}  U = {r.U:.6f}  U/U_torque = {r.U / base.U:.4f}  "
+              f"power active {r.active_fraction['power']:.2f}  excess {ex:.1e}  "
+              f"U(4 tau, 8 P) / 2U - 1 = {s.U / (2 * r.U) - 1:.1e}")
 
 
 if __name__ == "__main__":

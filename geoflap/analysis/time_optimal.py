@@ -237,9 +237,14 @@ def _normalised_period(model, samples, points, harmonics, params, p_n):
     """Solve the normalised program: ``(status, T_n, y on the grid, coefficients)``."""
     c = loop_coefficients(model, samples, points, params)
     prog = _program(points, harmonics, p_n is not None)
-    status, z = prog.solve(c, p_n)
+    # conditioning: solve for beta = b_n / sigma, sigma = 1 / max |c_b|, so the loop's own
+    # timing is beta = 1 and the solver sees numbers of order one whatever the loop's scale
+    sigma = 1.0 / float(np.abs(c.cb).max())
+    scaled = TorqueCoefficients(c.ca * sigma, c.cb * sigma, c.m, c.dm)
+    status, z = prog.solve(scaled, None if p_n is None else p_n / sigma**1.5)
     if z is None:
         return status, math.inf, None, c
+    z = z * (sigma if p_n is None else sigma**1.5)
     y = prog.B @ z
     if np.any(y <= 0):
         return "timing not positive at a collocation point", math.inf, None, c

@@ -6,9 +6,15 @@ import math
 import numpy as np
 import pytest
 
-from geoflap.analysis.time_optimal import check_limits, fastest_timing, max_speed
+from geoflap.analysis.time_optimal import (
+    check_limits,
+    fastest_timing,
+    loop_coefficients,
+    max_speed,
+)
 from geoflap.dynamics.torque import torques
 from geoflap.geometry import continuous
+from geoflap.geometry.reduction import reduce
 from geoflap.model.params import PAPER
 from geoflap.stroke import Stroke
 
@@ -99,8 +105,18 @@ def test_power_limit_scaling_and_check(loop):
     check = check_limits(MODEL, base.stroke, 1.0, 0.05)
     assert check.excess <= 5e-3
     assert check.max_power == pytest.approx(0.05, rel=5e-3)
-    # a tighter power limit can only slow the stroke down
+    # a tighter power limit can only slow the stroke down ...
     assert base.T > fastest_timing(MODEL, loop, 1.0).T
+    # ... but never below the constant-kinetic-energy timing b = c/m, which needs zero power:
+    # its fastest run under the torque limit alone, computed here independently
+    c = loop_coefficients(MODEL, loop.samples, 4096)
+    g = c.cb / c.m[:, None] - c.ca * (c.dm / (2 * c.m**2))[:, None]  # tau / c along b = c/m
+    T_ke = np.mean(np.sqrt(c.m * np.abs(g).max()))
+    assert base.T < T_ke
+    fine = continuous.upsample(loop.samples, 4096)
+    vel = continuous.derivatives(fine)[0]
+    np.testing.assert_allclose(c.m, np.einsum("pi,pij,pj->p", vel, reduce(MODEL, fine).M, vel),
+                               rtol=1e-12)
 
 
 def test_power_alone_is_rejected(loop):
