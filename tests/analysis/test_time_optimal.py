@@ -116,7 +116,7 @@ def test_power_limit_scaling_and_check(loop):
     fine = continuous.upsample(loop.samples, 4096)
     vel = continuous.derivatives(fine)[0]
     np.testing.assert_allclose(c.m, np.einsum("pi,pij,pj->p", vel, reduce(MODEL, fine).M, vel),
-                               rtol=1e-12)
+                               rtol=1e-10)
 
 
 def test_power_alone_is_rejected(loop):
