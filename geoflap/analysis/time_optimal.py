@@ -40,6 +40,7 @@ from __future__ import annotations
 
 import functools
 import math
+import warnings
 from dataclasses import dataclass
 
 import numpy as np
@@ -217,8 +218,10 @@ class _Program:
         if self.power:
             self.m.value, self.half_dm.value, self.p_n.value = c.m, c.dm / 2, p_n
         try:
-            self.problem.solve(solver=cp.CLARABEL, tol_gap_abs=1e-9, tol_gap_rel=1e-9,
-                               tol_feas=1e-9, max_iter=400)
+            with warnings.catch_warnings():  # "inaccurate" is reported in the status instead
+                warnings.filterwarnings("ignore", "Solution may be inaccurate")
+                self.problem.solve(solver=cp.CLARABEL, tol_gap_abs=1e-9, tol_gap_rel=1e-9,
+                                   tol_feas=1e-9, max_iter=400)
         except cp.error.SolverError as err:
             return f"solver failed: {err}", None
         status = self.problem.status
