@@ -135,6 +135,7 @@ def frontier(model, params, cost, period, polygon, dmin, dmax, points, nodes, ma
 
     from geoflap.analysis.frontier import trace_frontier
     from geoflap.analysis.smallstroke import infimum, optimal_small_stroke
+    from geoflap.optimize.options import Options
     from geoflap.optimize.scp import Problem, Status
     from geoflap.plot.figures import plot_frontier
     from geoflap.plot.shape_space import save_figure
@@ -151,7 +152,7 @@ def frontier(model, params, cost, period, polygon, dmin, dmax, points, nodes, ma
     start = optimal_small_stroke(model, centre + 0.08 * (inner - centre), 0.05, params,
                                  period, cost, n=nodes)
     targets = np.geomspace(dmin, dmax, points)
-    res = trace_frontier(problem, start, targets, nodes, max_iter,
+    res = trace_frontier(problem, start, targets, nodes, Options(max_iter=max_iter),
                          progress=lambda k, r: click.echo(
                              f"frontier point {k + 1}/{points}: d = {targets[k]:.4g}, "
                              f"C = {r.W if cost == 'torque' else r.E:.6g} ({r.status.value})",

@@ -30,7 +30,7 @@ from geoflap.geometry import se2
 from geoflap.geometry.local_connection import curvature
 from geoflap.model.params import PAPER, LinkParams
 from geoflap.model.registry import Frame, Model, get_model
-from geoflap.optimize import Problem, optimize_stroke
+from geoflap.optimize import Options, Problem, optimize_stroke
 from geoflap.plot.figures import displacement_curve, lab_motion, tip_paths
 from geoflap.stroke import Stroke
 
@@ -364,7 +364,8 @@ def optimise_chunk(model: str, params: LinkParams, polygon_text: str, objective:
     """
     problem = Problem(model=model, params=params, objective=objective, cost=cost,
                       polygon=parse_polygon(polygon_text) if polygon_text else diamond())
-    r = optimize_stroke(problem, Stroke(np.asarray(samples, dtype=float)), max_iter=max_iter)
+    r = optimize_stroke(problem, Stroke(np.asarray(samples, dtype=float)),
+                        options=Options(max_iter=max_iter))
     return {"samples": np.array(r.stroke.samples), "status": r.status.name,
             "message": r.status.value, "value": float(r.value), "iterations": int(r.iterations),
             "D": float(r.D)}

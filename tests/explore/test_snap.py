@@ -9,7 +9,7 @@ import pytest
 
 from geoflap.explore.snap import SnapJob, SnapRequest
 from geoflap.model.params import PAPER
-from geoflap.optimize import Problem, optimize_stroke
+from geoflap.optimize import Options, Problem, optimize_stroke
 from geoflap.stroke import Stroke
 
 pytestmark = [pytest.mark.slow, pytest.mark.timeout(600)]
@@ -42,9 +42,11 @@ def test_snap_runs_the_optimiser_in_chunks():
     assert all(b <= a * (1 + 1e-9) for a, b in zip(values, values[1:], strict=False))
     # the same objective on the final stroke, evaluated here
     problem = Problem(objective="speed")
-    direct = optimize_stroke(problem, Stroke(job.final["samples"]), max_iter=1)
+    direct = optimize_stroke(problem, Stroke(job.final["samples"]),
+                            options=Options(max_iter=1))
     assert direct.value <= job.final["value"] * (1 + 1e-6)
-    start = optimize_stroke(problem, Stroke(req.samples), max_iter=1).value
+    start = optimize_stroke(problem, Stroke(req.samples),
+                           options=Options(max_iter=1)).value
     assert job.final["value"] < start
 
 

@@ -320,7 +320,7 @@ def test_the_documented_model_file_parses():
 def test_flapper_file_in_its_abelian_frame_has_the_shipped_optimum(flapper_file, tmp_path):
     """With frame.rows = ["y"] the file is the shipped flapper's exact 1-D reduction: the same
     numbers and the same optimal stroke."""
-    from geoflap.optimize.scp import Problem, optimize_stroke
+    from geoflap.optimize import Options, Problem, optimize_stroke
     from geoflap.stroke.stroke import Stroke
 
     text = FLAPPER_TOML.replace('name = "flapper-file"', 'name = "flapper-y"').replace(
@@ -339,8 +339,10 @@ def test_flapper_file_in_its_abelian_frame_has_the_shipped_optimum(flapper_file,
     assert e.D == pytest.approx(float(e0.D), rel=1e-12)
     assert e.W == pytest.approx(float(e0.W), rel=1e-12)
     start = Stroke.ellipse([0.3, 0.9], [0.6, 0.4], n=24)
-    a = optimize_stroke(Problem(model=m, objective="speed"), start, max_iter=60)
-    b = optimize_stroke(Problem(model="flapper4", objective="speed"), start, max_iter=60)
+    a = optimize_stroke(Problem(model=m, objective="speed"), start,
+                        options=Options(max_iter=60))
+    b = optimize_stroke(Problem(model="flapper4", objective="speed"), start,
+                        options=Options(max_iter=60))
     assert a.status == b.status and a.iterations == b.iterations
     assert a.value == pytest.approx(b.value, rel=1e-9)
     assert np.abs(a.stroke.samples - b.stroke.samples).max() < 1e-7

@@ -150,7 +150,9 @@ def test_user_model_evaluates(user_model):
     loop = ellipse_samples(0.3, -0.2, 0.6, 0.4, n=64)
     e = evaluate(user_model, loop, 1.0)
     assert np.isfinite(e.D) and e.D != 0 and e.W > 0 and e.E > 0
-    assert e.D == pytest.approx(float(net_displacement(user_model, loop)), rel=1e-12)
+    # evaluate doubles the Magnus steps until D settles to 1e-10; net_displacement takes the
+    # default step count (4th order: ~1e-11 here)
+    assert e.D == pytest.approx(float(net_displacement(user_model, loop)), rel=1e-10)
     # the reversed stroke (same start) undoes the net motion: g_rev = g^-1
     rev = np.roll(loop[::-1], 1, axis=0)
     g, g_rev = net_motion(user_model, loop), net_motion(user_model, rev)

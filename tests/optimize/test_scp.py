@@ -329,7 +329,7 @@ def _fine_numbers(r, model: str = "flapper4", factor: int = 16):
                                              ("distance", "torque")])
 def test_returned_value_is_the_interpolants(objective, cost):
     """The value reported is the continuous problem's: it equals ``evaluate`` of the stroke
-    upsampled 16x to 1e-6 (the N-node average differs by percent), and the distance
+    upsampled 16x to 1e-6 (and of its nodes, the same interpolant, to 1e-9), and the distance
     objective's ``D = D0`` holds for the interpolant to 1e-9."""
     p = Problem(objective=objective, cost=cost,
                 distance=1.0 if objective == "distance" else None)
@@ -340,10 +340,11 @@ def test_returned_value_is_the_interpolants(objective, cost):
     C = float(e.W if cost == "torque" else e.E)
     fine_value = C / abs(float(e.D)) if objective == "speed" else C
     assert r.value == pytest.approx(fine_value, rel=1e-6)
-    if cost == "torque":  # the N-node average of |tau|^2 aliases (by percent at N = 32)
-        coarse = evaluate("flapper4", r.stroke.samples, r.stroke.period)
-        coarse_value = float(coarse.W) / (abs(float(coarse.D)) if objective == "speed" else 1)
-        assert abs(coarse_value / fine_value - 1) > 1e-3
+    # evaluate of the nodes themselves integrates the same interpolant
+    nodes = evaluate("flapper4", r.stroke.samples, r.stroke.period)
+    node_value = float(nodes.W if cost == "torque" else nodes.E)
+    node_value /= abs(float(nodes.D)) if objective == "speed" else 1
+    assert node_value == pytest.approx(fine_value, rel=1e-9)
     if objective == "distance":
         assert float(e.D) == pytest.approx(1.0, rel=1e-9)
     assert float(diamond().violation(r.stroke.resampled(64 * 32).samples).max()) <= 1e-9

@@ -37,6 +37,12 @@ def small_spec(**extra):
     return parse_spec(data)
 
 
+def _sign_D(samples) -> float:
+    from geoflap.dynamics.efficiency import evaluate
+
+    return float(np.sign(evaluate("flapper4", samples, 1.0).D))
+
+
 def without_seconds(rows):
     return [{k: v for k, v in r.items() if k != "seconds"} for r in rows]
 
@@ -60,7 +66,9 @@ def test_ross_design_reproduces_geoflap_optimize_and_smallstroke(tmp_path):
     assert math.isclose(speed["value"], single["value"], rel_tol=1e-9, abs_tol=0)
     a = Stroke.load(tmp_path / "sweep" / speed["stroke_file"]).samples
     b = Stroke.load(tmp_path / "single" / "best.json").samples
-    assert np.allclose(a, b, rtol=0, atol=1e-9)
+    # the same loop; `geoflap optimize` writes it in the forward-swimming direction (D > 0)
+    forward = a if single["D"] * _sign_D(a) > 0 else np.roll(a[::-1], 1, axis=0)
+    assert np.allclose(forward, b, rtol=0, atol=1e-9)
     direct = infimum("flapper4", PAPER, diamond(), 1.0, "torque", 61)
     assert math.isclose(rows["00000", "smallstroke"]["value"], direct.infimum, rel_tol=1e-9)
     # and a different design is a different flapper
