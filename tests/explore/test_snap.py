@@ -35,7 +35,9 @@ def test_snap_runs_the_optimiser_in_chunks():
     records = _wait(job)
     assert job.final is not None and job.final["kind"] == "final", job.final
     iters = [r["iterations"] for r in records]
-    assert iters == sorted(iters) and iters[-1] <= 60
+    # max_iter caps each SCP run; the continuous-constraint corrections re-run it warm
+    # (Options.max_iter), so the total may pass 60, but it never runs backwards
+    assert iters and iters == sorted(iters)
     # the values reported after each chunk never rise (each chunk starts from the last
     # iterate, and the SCP accepts only decreasing steps)
     values = [r["value"] for r in records]
