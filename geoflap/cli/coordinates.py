@@ -48,6 +48,38 @@ def _optimal(model, params, base_frame, region, degree, metric, translation):
         fail(str(exc))
 
 
+def estimates_object(model, params, samples, frame="optimal", *, base_frame=None, region=None,
+                     degree: int = 24, metric: str = "euclidean",
+                     translation: str = "poisson") -> dict:
+    """The net-motion estimates of one stroke as a JSON-ready object: ``estimates`` (``exact``,
+    ``bvi``, ``cbvi``, ``second_order``, each with ``x, y, beta``) and their ``errors``, in
+    ``frame``: ``'optimal'`` (the minimum-perturbation frame over ``region``), an SE(2) frame
+    name of the model (``None``: its first), or a frame object. Fails naming the bad value."""
+    from geoflap.coordinates.estimates import estimates
+    from geoflap.coordinates.frame_change import ChangedFrame, ModelFrame
+
+    try:
+        if frame == "optimal":
+            fr = _optimal(model, params, base_frame, _region(region, model), degree, metric,
+                          translation)
+        elif frame is None or isinstance(frame, str):
+            fr = ModelFrame.of(model, frame, params)
+        else:
+            fr = frame
+        res = estimates(fr, samples)
+    except ValueError as exc:
+        fail(str(exc))
+    errs = {k: {"translation": float(v[0]), "rotation": float(v[1])}
+            for k, v in res.errors().items()}
+    obj = {"model": model.name, "frame": fr.name, "estimates": res.as_dict(), "errors": errs}
+    if isinstance(fr, ChangedFrame):
+        obj["base_frame"] = fr.base.name
+        obj["frame_change_at_start"] = dict(zip(("x", "y", "beta"),
+                                               map(float, fr.change.group(samples[0])),
+                                               strict=True))
+    return obj
+
+
 def _frame_options(func):
     func = click.option("--translation", type=click.Choice(["poisson", "coupled"]),
                         default="poisson", show_default=True,
@@ -130,36 +162,25 @@ def optimal(model, params, base_frame, region, degree, metric, translation, out,
 def estimates_command(model, params, ellipse, stroke, samples, frame, frame_file, base_frame,
                       region, degree, metric, translation, as_json) -> None:
     """Exact net motion of a stroke beside its BVI, corrected BVI and second-order estimate."""
-    from geoflap.coordinates.estimates import estimates
-    from geoflap.coordinates.frame_change import ChangedFrame, ModelFrame
-
     st = load_stroke(ellipse, stroke, None, samples)
-    try:
-        if frame_file is not None:
+    fr = None
+    if frame_file is not None:
+        from geoflap.coordinates.frame_change import ChangedFrame
+
+        try:
             fr = ChangedFrame.load(frame_file)
-            if fr.base.model.name != model.name:
-                fail(f"--frame-file was computed for {fr.base.model.name!r}, not "
-                     f"{model.name!r}")
-        elif frame == "optimal":
-            fr = _optimal(model, params, base_frame, _region(region, model), degree, metric,
-                          translation)
-        else:
-            fr = ModelFrame.of(model, frame, params)
-        res = estimates(fr, st.samples)
-    except ValueError as exc:
-        fail(str(exc))
-    errs = {k: {"translation": float(v[0]), "rotation": float(v[1])}
-            for k, v in res.errors().items()}
-    obj = {"model": model.name, "frame": fr.name, "estimates": res.as_dict(), "errors": errs}
-    if isinstance(fr, ChangedFrame):
-        obj["base_frame"] = fr.base.name
-        obj["frame_change_at_start"] = dict(zip(("x", "y", "beta"),
-                                               map(float, fr.change.group(st.samples[0])),
-                                               strict=True))
+        except ValueError as exc:
+            fail(str(exc))
+        if fr.base.model.name != model.name:
+            fail(f"--frame-file was computed for {fr.base.model.name!r}, not {model.name!r}")
+    obj = estimates_object(model, params, st.samples, frame if fr is None else fr,
+                           base_frame=base_frame, region=region, degree=degree, metric=metric,
+                           translation=translation)
+    errs = obj["errors"]
     if as_json:
         click.echo(json.dumps(obj))
         return
-    click.echo(f"{model.name}, frame {fr.name}: net motion per stroke (x, y, beta)")
+    click.echo(f"{model.name}, frame {obj['frame']}: net motion per stroke (x, y, beta)")
     for name, v in obj["estimates"].items():
         tail = "" if name == "exact" else (f"   error {errs[name]['translation']:.3e} (x, y), "
                                            f"{errs[name]['rotation']:.3e} (beta)")

@@ -171,9 +171,14 @@ def _period_range(W1: float, E1: float) -> tuple[float, float]:
               help="remove the stroke file's harmonics below TOL rad (for noisy files)")
 @click.option("--polygon", default="diamond", show_default=True, help="admissible polygon")
 @click.option("--allow-outside", is_flag=True, help="evaluate strokes outside the polygon")
+@click.option("--estimates", "with_estimates", is_flag=True,
+              help="also the net motion's estimates: exact, BVI, corrected BVI, second order")
+@click.option("--frame", default=None,
+              help="frame of --estimates: an SE(2) frame of the model (default its first) or "
+                   "'optimal' (the minimum-perturbation frame)")
 @click.option("--json", "as_json", is_flag=True, help="print one JSON object")
 def evaluate(model, params, ellipse, stroke, period, samples, smooth, polygon, allow_outside,
-             as_json) -> None:
+             with_estimates, frame, as_json) -> None:
     """Print D, W, delta, the net rotation and admissibility of one stroke."""
     from geoflap.dynamics.efficiency import evaluate as run
 
@@ -224,6 +229,13 @@ def evaluate(model, params, ellipse, stroke, period, samples, smooth, polygon, a
         fail(f"the result underflows ({', '.join(f'{k} = {v:g}' for k, v in tiny.items())}): "
              f"the inputs {far or '(stroke and parameters)'} are outside the range where "
              f"double precision holds the results", EXIT_FAILED)
+    if frame is not None and not with_estimates:
+        fail("--frame selects the frame of --estimates; add --estimates")
+    if with_estimates:
+        from geoflap.cli.coordinates import estimates_object
+
+        est = estimates_object(model, params, s.samples, frame)
+        out["estimates"], out["estimates_frame"] = est["estimates"], est["frame"]
     if as_json:
         echo_json(out)
         return
@@ -234,3 +246,7 @@ def evaluate(model, params, ellipse, stroke, period, samples, smooth, polygon, a
     for key, label in rows:
         click.echo(f"  {key:<13} {out[key]:>16.10g}   {label}")
     click.echo(f"  {'admissible':<13} {str(out['admissible']):>16}   inside {poly!r}")
+    if with_estimates:
+        click.echo(f"  net motion (x, y, beta) in frame {out['estimates_frame']}:")
+        for name, v in out["estimates"].items():
+            click.echo(f"  {name:>13} {v['x']:+.6e} {v['y']:+.6e} {v['beta']:+.6e}")
