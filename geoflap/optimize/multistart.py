@@ -48,6 +48,7 @@ from geoflap.io import atomic_write
 from geoflap.model.registry import get_model
 from geoflap.optimize.options import Options
 from geoflap.optimize.scp import OptimizeResult, Problem, Status, optimize_stroke
+from geoflap.parallel import dask_client, dask_distributed
 from geoflap.stroke.stroke import Stroke
 from geoflap.validate import check_int
 
@@ -434,25 +435,13 @@ def _run_local(problem: Problem, todo: dict[int, Stroke], nodes: int, max_iter: 
         pool.shutdown(wait=True, cancel_futures=True)
 
 
-def _dask():
-    try:
-        from dask import distributed
-    except ImportError as exc:
-        raise ImportError(f"running a scan on a Dask cluster (scheduler=...) needs Dask's "
-                          f"distributed scheduler, which is not installed ({exc}); install it "
-                          f"with: pip install 'geoflap[dask]'") from None
-    return distributed
+_DASK_PURPOSE = "running a scan on a Dask cluster (scheduler=...)"
 
 
 def _run_dask(problem: Problem, todo: dict[int, Stroke], nodes: int, max_iter: int,
               address: str) -> Iterator[tuple[int, dict, bool]]:
-    distributed = _dask()
-    try:
-        client = distributed.Client(address, timeout="20s")
-    except (OSError, TimeoutError) as exc:
-        raise ConnectionError(f"cannot connect to the Dask scheduler at {address!r} ({exc}); "
-                              f"give the address a running scheduler prints, e.g. "
-                              f"'tcp://127.0.0.1:8786'") from None
+    distributed = dask_distributed(_DASK_PURPOSE)
+    client = dask_client(address, _DASK_PURPOSE)
     try:
         futures = {client.submit(run_start, problem, s.samples, nodes, max_iter,
                                  pure=False): k for k, s in todo.items()}
@@ -514,7 +503,7 @@ def scan(
         if not isinstance(scheduler, str) or not scheduler.strip():
             raise ValueError(f"scheduler must be a Dask scheduler address such as "
                              f"'tcp://127.0.0.1:8786', got {scheduler!r}")
-        _dask()  # fail before any work when Dask is missing
+        dask_distributed(_DASK_PURPOSE)  # fail before any work when Dask is missing
     else:
         workers = (os.cpu_count() or 1) if workers is None else check_int(workers, "workers", 1)
     settings = _settings(problem, nodes, max_iter)

@@ -31,6 +31,7 @@ from pathlib import Path
 from typing import Any
 
 from geoflap.io import atomic_write
+from geoflap.parallel import dask_client, dask_distributed
 from geoflap.sweep import evaluate_design as adapter
 from geoflap.sweep.spec import SweepSpec
 
@@ -210,17 +211,8 @@ def _run_local(units: list[dict], workers: int) -> Iterator[tuple[dict, dict | N
 
 
 def _run_dask(units: list[dict], address: str) -> Iterator[tuple[dict, dict | None, str]]:
-    try:
-        from dask import distributed
-    except ImportError as exc:
-        raise ImportError(f"--scheduler needs Dask's distributed scheduler, which is not "
-                          f"installed ({exc}); pip install 'geoflap[dask]'") from None
-    try:
-        client = distributed.Client(address, timeout="20s")
-    except (OSError, TimeoutError) as exc:
-        raise ConnectionError(f"cannot connect to the Dask scheduler at {address!r} ({exc}); "
-                              f"give the address a running scheduler prints, e.g. "
-                              f"'tcp://127.0.0.1:8786'") from None
+    distributed = dask_distributed("a sweep on a Dask cluster (--scheduler)")
+    client = dask_client(address, "a sweep on a Dask cluster (--scheduler)")
     try:
         futures = {client.submit(adapter.evaluate_unit, u, key=f"geoflap-sweep-{u['key']}-"
                                  f"{os.getpid()}-{time.time_ns()}", pure=False): u
