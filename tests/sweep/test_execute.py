@@ -71,8 +71,9 @@ def test_ross_design_reproduces_geoflap_optimize_and_smallstroke(tmp_path):
     assert np.allclose(forward, b, rtol=0, atol=1e-9)
     direct = infimum("flapper4", PAPER, diamond(), 1.0, "torque", 61)
     assert math.isclose(rows["00000", "smallstroke"]["value"], direct.infimum, rel_tol=1e-9)
-    # and a different design is a different flapper
-    assert rows["00001", "speed"]["value"] > 1.01 * speed["value"]
+    # and a different design is a different flapper: thicker links cost more per distance in
+    # the small-stroke limit (the short speed runs here are too coarse to rank the designs)
+    assert rows["00001", "smallstroke"]["value"] > 1.01 * rows["00000", "smallstroke"]["value"]
 
 
 def test_ross_is_added_as_the_reference_when_not_in_the_design_space(tmp_path):
