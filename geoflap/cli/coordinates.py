@@ -3,12 +3,11 @@ and metric stretch (:mod:`geoflap.coordinates`)."""
 
 from __future__ import annotations
 
-import json
 from pathlib import Path
 
 import click
 
-from geoflap.cli.common import fail, load_stroke, output_path, physical_options
+from geoflap.cli.common import echo_json, fail, load_stroke, output_path, physical_options
 
 #: Default region per model: GeometricSystemPlotter's box for chain3, the paper's diamond.
 _DEFAULT_REGION = {"chain3": "box:-2.5,-2.5,2.5,2.5", "flapper4": "diamond"}
@@ -135,7 +134,7 @@ def optimal(model, params, base_frame, region, degree, metric, translation, out,
     info["model"] = model.name
     info["files"] = files
     if as_json:
-        click.echo(json.dumps(info))
+        echo_json(info)
         return
     click.echo(f"optimal coordinates of {model.name} (frame {fr.base.name}) over "
                f"{info['region']}, degree {degree}: {info['seconds']:.2f} s")
@@ -178,7 +177,7 @@ def estimates_command(model, params, ellipse, stroke, samples, frame, frame_file
                            translation=translation)
     errs = obj["errors"]
     if as_json:
-        click.echo(json.dumps(obj))
+        echo_json(obj)
         return
     click.echo(f"{model.name}, frame {obj['frame']}: net motion per stroke (x, y, beta)")
     for name, v in obj["estimates"].items():
@@ -237,7 +236,7 @@ def stretch(model, params, box_spec, grid, ellipses, frame, row, out, as_json) -
     obj = {"model": model.name, "region": box.describe(), "grid": grid, **st.distortion(),
            "files": files}
     if as_json:
-        click.echo(json.dumps(obj))
+        echo_json(obj)
         return
     click.echo(f"metric stretch of {model.name} over {box.describe()} ({grid}x{grid} mesh): "
                f"edge-length error RMS {obj['rms']:.3g}, max {obj['max']:.3g}")

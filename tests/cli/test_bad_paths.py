@@ -11,10 +11,9 @@ from __future__ import annotations
 import os
 
 import pytest
-from click.testing import CliRunner
+from clirun import run_in
 
 from geoflap.cli.common import EXIT_USAGE, CommandError, output_path
-from geoflap.cli.main import main
 
 ELLIPSE = ["--ellipse", "0.4,0.3,0.6,0.4", "--samples", "64"]
 
@@ -37,13 +36,6 @@ FOLDER_COMMANDS = {
 }
 
 
-def _run(args, cwd):
-    old = os.getcwd()
-    os.chdir(cwd)
-    try:
-        return CliRunner().invoke(main, args)
-    finally:
-        os.chdir(old)
 
 
 def _bad_paths(tmp_path, suffix: str | None):
@@ -73,7 +65,7 @@ def test_file_commands_refuse_every_bad_path(command, tmp_path):
     args, suffix = FILE_COMMANDS[command]
     for kind, (path, words) in _bad_paths(tmp_path, suffix).items():
         before = sorted(p.name for p in tmp_path.rglob("*"))
-        r = _run([*args, "--out", path], tmp_path)
+        r = run_in([*args, "--out", path], tmp_path)
         assert r.exit_code == EXIT_USAGE, (command, kind, r.output)
         assert isinstance(r.exception, SystemExit), (command, kind, r.exception)
         assert r.output.startswith("Error: --out"), (command, kind, r.output)
@@ -85,7 +77,7 @@ def test_file_commands_refuse_every_bad_path(command, tmp_path):
 @pytest.mark.parametrize("command", sorted(FOLDER_COMMANDS))
 def test_folder_commands_refuse_every_bad_path(command, tmp_path):
     for kind, (path, words) in _bad_paths(tmp_path, None).items():
-        r = _run([*FOLDER_COMMANDS[command], "--out", path], tmp_path)
+        r = run_in([*FOLDER_COMMANDS[command], "--out", path], tmp_path)
         assert r.exit_code == EXIT_USAGE, (command, kind, r.output)
         assert isinstance(r.exception, SystemExit), (command, kind, r.exception)
         assert r.output.startswith("Error: --out"), (command, kind, r.output)
@@ -96,9 +88,9 @@ def test_folder_commands_refuse_every_bad_path(command, tmp_path):
 def test_derive_latex_path_is_checked(tmp_path):
     afile = tmp_path / "afile"
     afile.write_text("x")
-    r = _run(["derive", "--latex", str(afile / "m.tex")], tmp_path)
+    r = run_in(["derive", "--latex", str(afile / "m.tex")], tmp_path)
     assert r.exit_code == EXIT_USAGE and "Error: --latex" in r.output and "is a file" in r.output
-    r = _run(["derive", "--latex", str(tmp_path / "m.pdf")], tmp_path)
+    r = run_in(["derive", "--latex", str(tmp_path / "m.pdf")], tmp_path)
     assert r.exit_code == EXIT_USAGE and "unsupported format '.pdf'" in r.output
 
 
@@ -120,7 +112,7 @@ def test_bad_stroke_files_name_the_file(tmp_path):
     binary.write_bytes(bytes(range(256)))
     for path, words in ((header, "no samples"), (binary, "not a text file"),
                         (tmp_path, "is a folder"), (tmp_path / "missing.csv", "cannot read")):
-        r = _run(["evaluate", "--stroke", str(path)], tmp_path)
+        r = run_in(["evaluate", "--stroke", str(path)], tmp_path)
         assert r.exit_code == EXIT_USAGE, r.output
         assert str(path) in r.output and words in r.output, r.output
         assert "zero-size" not in r.output and "codec" not in r.output

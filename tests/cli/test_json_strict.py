@@ -8,13 +8,11 @@ euclidean --json`` printed ``NaN`` (the metric-only speed objective of its optim
 from __future__ import annotations
 
 import json
-import os
 
 import pytest
-from click.testing import CliRunner
+from clirun import run_in
 
 from geoflap.cli.common import CommandError, strict_json
-from geoflap.cli.main import main
 
 
 def _reject(token: str):
@@ -32,13 +30,6 @@ def _json_line(r) -> dict:
     return strict_loads(lines[0])
 
 
-def _run(args, cwd):
-    old = os.getcwd()
-    os.chdir(cwd)
-    try:
-        return CliRunner().invoke(main, args)
-    finally:
-        os.chdir(old)
 
 
 CASES = {
@@ -55,7 +46,7 @@ CASES = {
 
 @pytest.mark.parametrize("name", sorted(CASES))
 def test_json_output_is_strict(name, tmp_path):
-    r = _run(CASES[name], tmp_path)
+    r = run_in(CASES[name], tmp_path)
     assert r.exit_code == 0, r.output
     data = _json_line(r)
     assert isinstance(data, dict) and data
@@ -63,7 +54,7 @@ def test_json_output_is_strict(name, tmp_path):
 
 
 def test_relax_euclidean_reports_null_not_nan(tmp_path):
-    r = _run(CASES["relax euclidean"], tmp_path)
+    r = run_in(CASES["relax euclidean"], tmp_path)
     bound = _json_line(r)["bound"]
     assert bound["optimum_speed_objective"] is None  # no model metric: not a number
     assert bound["certified"] is False or bound["rigorous"] is True
@@ -73,12 +64,12 @@ def test_relax_euclidean_reports_null_not_nan(tmp_path):
 @pytest.mark.slow
 def test_optimize_and_frontier_json_are_strict_even_when_they_fail(tmp_path):
     """An unconverged run exits 1 but its JSON line is still strict."""
-    r = _run(["optimize", "--starts", "1", "--nodes", "16", "--max-iter", "2", "--workers", "1",
+    r = run_in(["optimize", "--starts", "1", "--nodes", "16", "--max-iter", "2", "--workers", "1",
               "--no-progress", "--json"], tmp_path)
     assert r.exit_code == 1, r.output
     data = _json_line(r)
     assert data["converged"] is False and data["stroke_file"] is None
-    r = _run(["frontier", "--points", "2", "--nodes", "16", "--max-iter", "2", "--dmax", "0.05",
+    r = run_in(["frontier", "--points", "2", "--nodes", "16", "--max-iter", "2", "--dmax", "0.05",
               "--json"], tmp_path)
     data = _json_line(r)
     assert [row["converged"] for row in data["frontier"]].count(False) >= (r.exit_code == 1)

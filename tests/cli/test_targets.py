@@ -9,28 +9,17 @@ with ``D = 0.216`` (exit 0); ``frontier --dmax 10`` drew an unconverged point (`
 from __future__ import annotations
 
 import json
-import os
 
 import numpy as np
 import pytest
-from click.testing import CliRunner
+from clirun import run_in
 
 from geoflap.admissible.region import diamond, parse_polygon
 from geoflap.cli.common import EXIT_FAILED, EXIT_USAGE
-from geoflap.cli.main import main
 from geoflap.dynamics.displacement import net_displacement
 from geoflap.model.params import PAPER
 from geoflap.stroke.stroke import Stroke
 from geoflap.validate import displacement_bound
-
-
-def _run(args, cwd):
-    old = os.getcwd()
-    os.chdir(cwd)
-    try:
-        return CliRunner().invoke(main, args)
-    finally:
-        os.chdir(old)
 
 
 def test_the_bound_holds_for_loops_and_is_nearly_attained():
@@ -66,19 +55,19 @@ def test_a_smaller_region_has_a_smaller_bound():
 
 def test_an_unreachable_distance_is_refused_up_front(tmp_path):
     up, _ = displacement_bound("flapper4", PAPER, diamond())
-    r = _run(["optimize", "--objective", "distance", "--distance", "50", "--no-progress"],
+    r = run_in(["optimize", "--objective", "distance", "--distance", "50", "--no-progress"],
              tmp_path)
     assert r.exit_code == EXIT_USAGE, r.output
     assert "out of reach" in r.output and f"{up:.4g}" in r.output
     assert not (tmp_path / "results").exists()
-    r = _run(["frontier", "--dmax", "10"], tmp_path)
+    r = run_in(["frontier", "--dmax", "10"], tmp_path)
     assert r.exit_code == EXIT_USAGE and "--dmax 10 is out of reach" in r.output
 
 
 @pytest.mark.slow
 def test_a_missed_distance_exits_1_and_says_so(tmp_path):
     out = tmp_path / "scan"
-    r = _run(["optimize", "--objective", "distance", "--distance", "1.5", "--starts", "1",
+    r = run_in(["optimize", "--objective", "distance", "--distance", "1.5", "--starts", "1",
               "--nodes", "16", "--max-iter", "3", "--workers", "1", "--no-progress",
               "--out", str(out), "--json"], tmp_path)
     assert r.exit_code == EXIT_FAILED, r.output
@@ -90,7 +79,7 @@ def test_a_missed_distance_exits_1_and_says_so(tmp_path):
 @pytest.mark.slow
 def test_unconverged_frontier_points_are_not_frontier_points(tmp_path):
     out = tmp_path / "front"
-    r = _run(["frontier", "--points", "3", "--dmin", "0.05", "--dmax", "1.2", "--nodes", "16",
+    r = run_in(["frontier", "--points", "3", "--dmin", "0.05", "--dmax", "1.2", "--nodes", "16",
               "--max-iter", "4", "--out", str(out)], tmp_path)
     rows = json.loads((out / "frontier.json").read_text())["frontier"]
     missed = [row for row in rows if not row["converged"]]
